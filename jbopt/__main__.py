@@ -1,0 +1,4 @@
+"""``python -m jbopt`` is the ``jbopt`` command."""
+from jbopt.cli import main
+
+raise SystemExit(main())
