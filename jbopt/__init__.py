@@ -1,0 +1,1 @@
+from jbopt.problem import load_problem, ProblemError  # noqa: F401

@@ -1,0 +1,824 @@
+"""Problem definitions: a frozen tree of SI dataclasses, read from and written to TOML with units.
+
+    problem = load_problem("problems/testrig.toml")
+    problem.bearing.radial_clearance          # 2.4e-05 (m)
+    problem.with_grid(32, 8)                  # a copy on another grid
+    save_problem(problem, "copy.toml")        # load_problem("copy.toml") == problem, exactly
+
+Every dataclass checks itself in ``__post_init__``, so a problem built in Python is validated like
+a file. Every bad input raises one :class:`ProblemError` (a ``ValueError``) that names the dotted
+key (``bearing.supply[1].angle``), the value as written and what would be accepted, e.g.::
+
+    problems/x.toml: bearing.radial_clearance = "-24 um": must be a positive length (> 0 m)
+
+The file format (keys, units, defaults, ranges) is documented in docs/problem-format.md; angles
+follow docs/conventions.md (from the load direction, positive in the direction of rotation).
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import numbers
+import os
+import sys
+from dataclasses import dataclass
+from typing import Any, ClassVar, Union
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
+from jbopt.laws.viscosity import ConstantViscosity, VogelViscosity
+from jbopt.units import DIMENSIONS, QuantityError, format_quantity, format_value, parse_quantity
+
+__all__ = [
+    "Problem", "Bearing", "Supply", "Lubricant", "Surfaces", "Surface", "Contact", "Wear", "Shaft",
+    "Cycle", "Grid", "Solver", "ProblemError", "load_problem", "problem_from_dict",
+    "problem_to_toml", "save_problem", "Viscosity", "DEFAULT_TEMPERATURE", "SUPPLY_KINDS",
+    "GAMMA_RANGE", "GRID_LIMITS", "MAX_RELATIVE_CLEARANCE", "MAX_ROUGHNESS_TO_CLEARANCE",
+]
+
+Viscosity = Union[ConstantViscosity, VogelViscosity]
+
+#: Lubricant temperature used when a constant viscosity is given without a temperature (40 °C,
+#: the ISO viscosity-grade reference temperature). The Vogel law requires a temperature.
+DEFAULT_TEMPERATURE = 313.15
+SUPPLY_KINDS = ("groove", "hole")
+#: Peklenik surface-pattern parameter: the Patir–Cheng flow factors are tabulated for 1/9 ... 9.
+GAMMA_RANGE = (1.0 / 9.0, 9.0)
+#: Accepted grid sizes (inclusive).
+GRID_LIMITS = {"circumferential": (8, 2048), "axial": (2, 2048)}
+#: Thin-film (Reynolds) assumption: c/R must stay below this.
+MAX_RELATIVE_CLEARANCE = 0.05
+#: The combined RMS roughness must be below this fraction of the radial clearance (σ < c/3): the
+#: concentric film must be at least three roughness heights thick, else even the unloaded half of
+#: the bearing would run in mixed lubrication and the problem is a misprint (µm for mm, ...).
+MAX_ROUGHNESS_TO_CLEARANCE = 1.0 / 3.0
+
+TWO_PI = 2.0 * math.pi
+
+
+# ----------------------------------------------------------------------------------------------
+# errors
+# ----------------------------------------------------------------------------------------------
+class ProblemError(ValueError):
+    """A bad problem input.
+
+    Attributes: ``key`` (dotted path, e.g. ``bearing.supply[1].angle``), ``value`` (as written in
+    the file, or the SI value of a Python-built object; ``None`` when missing), ``accepted`` (what
+    would be accepted), ``source`` (file name or ``"<dict>"``; ``None`` for Python-built objects)
+    and ``missing`` (the key was absent).
+    """
+
+    def __init__(self, key: str, value: Any, accepted: str, source: str | None = None,
+                 missing: bool = False):
+        self.key = key
+        self.value = value
+        self.accepted = accepted
+        self.source = source
+        self.missing = missing
+        where = f"{source}: " if source else ""
+        if missing:
+            text = f"{where}{key} is missing: {accepted}"
+        else:
+            text = f"{where}{key} = {format_value(value)}: {accepted}"
+        super().__init__(text)
+
+
+# ----------------------------------------------------------------------------------------------
+# checks used by __post_init__ (they also coerce ints to floats, so that equality is exact)
+# ----------------------------------------------------------------------------------------------
+def _interval(lo, hi, lo_open, hi_open, unit) -> str:
+    u = f" {unit}" if unit else ""
+    lo, hi = (x if isinstance(x, str) or x is None else f"{x:.6g}" for x in (lo, hi))
+    if hi is None:
+        return f"{'>' if lo_open else '>='} {lo}{u}"
+    if lo is None:
+        return f"{'<' if hi_open else '<='} {hi}{u}"
+    return f"in {'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}{u}"
+
+
+def _number(obj, name: str, what: str, unit: str = "", lo=None, hi=None, lo_open=False,
+            hi_open=False, lo_text=None, hi_text=None) -> float:
+    """Check the field ``name`` of ``obj`` is a finite real in the given range; store it as float."""
+    value = getattr(obj, name)
+    key = f"{obj._section}.{name}"
+    rng = _interval(lo if lo_text is None else lo_text, hi if hi_text is None else hi_text,
+                    lo_open, hi_open, unit) if (lo is not None or hi is not None) else None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ProblemError(key, value, f"must be {what} given as a number in SI units"
+                           + (f" ({unit})" if unit else ""))
+    x = float(value)
+    if not math.isfinite(x):
+        raise ProblemError(key, value, f"must be {what}, finite (not NaN or infinite)")
+    if (lo is not None and (x < lo or (lo_open and x == lo))) or (
+            hi is not None and (x > hi or (hi_open and x == hi))):
+        raise ProblemError(key, value, f"must be {what} ({rng})")
+    object.__setattr__(obj, name, x)
+    return x
+
+
+def _positive(obj, name, noun, unit):
+    return _number(obj, name, f"a positive {noun}", unit, lo=0.0, lo_open=True)
+
+
+def _non_negative(obj, name, noun, unit):
+    return _number(obj, name, f"a non-negative {noun}", unit, lo=0.0)
+
+
+def _instance(owner_key: str, value, cls, what: str):
+    if not isinstance(value, cls):
+        raise ProblemError(owner_key, value, f"must be {what} (got {type(value).__name__})")
+
+
+# ----------------------------------------------------------------------------------------------
+# the dataclass tree
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Supply:
+    """An oil supply feature in the shell: an axial groove (rectangle) or a hole (ellipse).
+
+    ``angle`` [rad]: centre, from the load direction, positive in the direction of rotation;
+    normalised to [0, 2π). ``circumferential_size`` [m]: groove width around the circumference,
+    hole diameter. ``axial_size`` [m]: groove axial length; hole diameter (defaults to
+    ``circumferential_size`` for a hole). ``pressure`` [Pa, gauge, ≥ 0]. ``axial_position`` [m]:
+    centre, 0 = mid-width.
+    """
+
+    kind: str
+    angle: float
+    circumferential_size: float
+    axial_size: float | None = None
+    pressure: float = 0.0
+    axial_position: float = 0.0
+    _section: ClassVar[str] = "supply"
+
+    def __post_init__(self):
+        if not isinstance(self.kind, str) or self.kind not in SUPPLY_KINDS:
+            raise ProblemError(f"{self._section}.kind", self.kind,
+                               f"must be one of {', '.join(repr(k) for k in SUPPLY_KINDS)}")
+        angle = _number(self, "angle", "an angle (any real, normalised to [0, 2π))", "rad")
+        angle %= TWO_PI  # Python's % gives a result in [0, 2π) for either sign
+        if angle >= TWO_PI:  # a tiny negative angle rounds up to 2π
+            angle = 0.0
+        object.__setattr__(self, "angle", angle + 0.0)  # + 0.0 turns -0.0 into 0.0
+        _positive(self, "circumferential_size", "length", "m")
+        if self.axial_size is None:
+            if self.kind == "hole":
+                object.__setattr__(self, "axial_size", self.circumferential_size)
+            else:
+                raise ProblemError(f"{self._section}.axial_size", None,
+                                   "a groove needs its axial length, a positive length, "
+                                   'e.g. "10 mm"', missing=True)
+        _positive(self, "axial_size", "length", "m")
+        _number(self, "pressure", "a non-negative gauge pressure (ambient = 0)", "Pa", lo=0.0)
+        _number(self, "axial_position", "an axial position (0 = mid-width)", "m")
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """Shell geometry: ``diameter``, ``width`` (axial), ``radial_clearance`` [m] and the supplies."""
+
+    diameter: float
+    width: float
+    radial_clearance: float
+    supply: tuple[Supply, ...] = ()
+    _section: ClassVar[str] = "bearing"
+
+    def __post_init__(self):
+        d = _positive(self, "diameter", "length", "m")
+        b = _positive(self, "width", "length", "m")
+        _positive(self, "radial_clearance", "length", "m")
+        c_max = MAX_RELATIVE_CLEARANCE * 0.5 * d
+        _number(self, "radial_clearance",
+                f"a positive length below {MAX_RELATIVE_CLEARANCE:g}·radius (thin film)", "m",
+                lo=0.0, lo_open=True, hi=c_max, hi_open=True)
+        supply = self.supply
+        if isinstance(supply, Supply) or not isinstance(supply, (tuple, list)):
+            raise ProblemError("bearing.supply", supply,
+                               "must be a tuple of Supply (in a file: [[bearing.supply]] tables)")
+        supply = tuple(supply)
+        object.__setattr__(self, "supply", supply)
+        circumference = math.pi * d
+        for i, s in enumerate(supply):
+            key = f"bearing.supply[{i}]"
+            _instance(key, s, Supply, "a Supply")
+            if s.circumferential_size >= circumference:
+                raise ProblemError(
+                    f"{key}.circumferential_size", s.circumferential_size,
+                    f"must be smaller than the circumference π·diameter = {circumference:.6g} m")
+            reach = abs(s.axial_position) + 0.5 * s.axial_size
+            if reach >= 0.5 * b:
+                name = "axial_size" if abs(s.axial_position) < 0.5 * b else "axial_position"
+                raise ProblemError(
+                    f"{key}.{name}", getattr(s, name),
+                    f"must keep the supply inside the bearing width: |axial_position| + "
+                    f"axial_size/2 = {reach:.6g} m must be < width/2 = {0.5 * b:.6g} m")
+
+    @property
+    def radius(self) -> float:
+        return 0.5 * self.diameter
+
+    @property
+    def relative_clearance(self) -> float:
+        """c/R."""
+        return self.radial_clearance / self.radius
+
+    @property
+    def length_to_diameter(self) -> float:
+        """B/D."""
+        return self.width / self.diameter
+
+
+@dataclass(frozen=True)
+class Lubricant:
+    """Oil: viscosity law, ``temperature`` [K], ``density`` [kg/m³], ``bulk_modulus`` [Pa].
+
+    ``temperature=None`` is allowed for a constant viscosity only and becomes
+    :data:`DEFAULT_TEMPERATURE` (313.15 K).
+    """
+
+    viscosity: Viscosity
+    temperature: float | None
+    density: float
+    bulk_modulus: float
+    _section: ClassVar[str] = "lubricant"
+
+    def __post_init__(self):
+        law = self.viscosity
+        _instance("lubricant.viscosity", law, (ConstantViscosity, VogelViscosity),
+                  "a ConstantViscosity or VogelViscosity (jbopt.laws.viscosity)")
+        vogel = isinstance(law, VogelViscosity)
+        if vogel:
+            for name, lo_noun in (("a", "a positive viscosity (Pa*s)"),
+                                  ("b", "a positive temperature difference (K)")):
+                v = getattr(law, name)
+                if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (
+                        math.isfinite(v) and v > 0):
+                    raise ProblemError(f"lubricant.viscosity.{name}", v, f"must be {lo_noun}")
+            c = law.c
+            if isinstance(c, bool) or not isinstance(c, numbers.Real) or not (
+                    math.isfinite(c) and c >= 0):
+                raise ProblemError("lubricant.viscosity.c", c,
+                                   "must be an absolute temperature >= 0 K")
+        else:
+            v = law.value
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not (
+                    math.isfinite(v) and v > 0):
+                raise ProblemError("lubricant.viscosity", v,
+                                   "must be a positive dynamic viscosity (> 0 Pa*s)")
+        if self.temperature is None:
+            if vogel:
+                raise ProblemError("lubricant.temperature", None,
+                                   'required with the Vogel viscosity law, e.g. "90 degC"',
+                                   missing=True)
+            object.__setattr__(self, "temperature", DEFAULT_TEMPERATURE)
+        _number(self, "temperature", "an absolute temperature above absolute zero", "K",
+                lo=0.0, lo_open=True)
+        if vogel:
+            _number(self, "temperature",
+                    "an absolute temperature above the Vogel parameter c", "K",
+                    lo=float(law.c), lo_open=True)
+        _positive(self, "density", "density", "kg/m^3")
+        _positive(self, "bulk_modulus", "bulk modulus", "Pa")
+        eta = self.dynamic_viscosity()
+        if not (math.isfinite(eta) and eta > 0):
+            raise ProblemError("lubricant.viscosity", eta,
+                               f"gives a viscosity that is not positive and finite at "
+                               f"{self.temperature:g} K")
+
+    def dynamic_viscosity(self) -> float:
+        """Dynamic viscosity [Pa s] at the lubricant temperature."""
+        return float(self.viscosity.viscosity(self.temperature))
+
+
+@dataclass(frozen=True)
+class Surface:
+    """One rough surface: ``rms_roughness`` σ [m], ``delta`` δ [m] (Table 1 of the seed),
+    ``peklenik_gamma`` γ [-] in [1/9, 9], ``hardness`` [Pa] or None."""
+
+    rms_roughness: float
+    delta: float
+    peklenik_gamma: float
+    hardness: float | None = None
+    _section: ClassVar[str] = "surface"
+
+    def __post_init__(self):
+        _non_negative(self, "rms_roughness", "length", "m")
+        _non_negative(self, "delta", "length", "m")
+        lo, hi = GAMMA_RANGE
+        _number(self, "peklenik_gamma", "a Peklenik parameter within the tabulated range", "",
+                lo=lo, hi=hi, lo_text="1/9")
+        if self.hardness is not None:
+            _positive(self, "hardness", "hardness", "Pa")
+
+
+@dataclass(frozen=True)
+class Surfaces:
+    """The contact pair: ``shell`` (stationary, surface 2) and ``shaft`` (moving, surface 1)."""
+
+    shell: Surface
+    shaft: Surface
+    _section: ClassVar[str] = "surfaces"
+
+    def __post_init__(self):
+        _instance("surfaces.shell", self.shell, Surface, "a Surface")
+        _instance("surfaces.shaft", self.shaft, Surface, "a Surface")
+
+    @property
+    def combined_rms_roughness(self) -> float:
+        """σ = sqrt(σ_shell² + σ_shaft²) [m]."""
+        return math.hypot(self.shell.rms_roughness, self.shaft.rms_roughness)
+
+    @property
+    def smooth(self) -> bool:
+        """Both surfaces have σ = 0: no flow factors, no asperity contact."""
+        return self.shell.rms_roughness == 0.0 and self.shaft.rms_roughness == 0.0
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Greenwood–Tripp asperity contact: ``elastic_factor`` K [-], ``composite_modulus`` E* [Pa],
+    ``boundary_friction`` μ_bound [-]."""
+
+    elastic_factor: float
+    composite_modulus: float
+    boundary_friction: float
+    _section: ClassVar[str] = "contact"
+
+    def __post_init__(self):
+        _non_negative(self, "elastic_factor", "number", "")
+        _positive(self, "composite_modulus", "modulus", "Pa")
+        _number(self, "boundary_friction", "a boundary friction coefficient", "", lo=0.0,
+                hi=1.0, hi_open=True)
+
+
+@dataclass(frozen=True)
+class Wear:
+    """Archard wear of the shell: ``archard_coefficient`` k [-] (0 = no wear). The hardness is
+    ``surfaces.shell.hardness``."""
+
+    archard_coefficient: float = 0.0
+    _section: ClassVar[str] = "wear"
+
+    def __post_init__(self):
+        _number(self, "archard_coefficient", "an Archard wear coefficient", "", lo=0.0, hi=1.0)
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """``mass`` [kg], ``polar_inertia`` [kg m²] (of everything the drive accelerates),
+    ``load`` [N] (a constant force; its direction defines θ = 0)."""
+
+    mass: float
+    polar_inertia: float
+    load: float
+    _section: ClassVar[str] = "shaft"
+
+    def __post_init__(self):
+        _positive(self, "mass", "mass", "kg")
+        _positive(self, "polar_inertia", "moment of inertia", "kg*m^2")
+        _positive(self, "load", "force", "N")
+
+
+@dataclass(frozen=True)
+class Cycle:
+    """One start–stop cycle: ramp up to ``top_speed`` [rad/s] in ``ramp_up`` [s], ``hold``,
+    ramp down in ``ramp_down``, ``rest``; the drive torque is limited to ``drive_torque_limit``
+    [N m]."""
+
+    top_speed: float
+    ramp_up: float
+    hold: float
+    ramp_down: float
+    rest: float
+    drive_torque_limit: float
+    _section: ClassVar[str] = "cycle"
+
+    def __post_init__(self):
+        _positive(self, "top_speed", "angular speed", "rad/s")
+        for name in ("ramp_up", "hold", "ramp_down", "rest"):
+            _non_negative(self, name, "time", "s")
+        if self.ramp_up + self.hold + self.ramp_down <= 0.0:
+            raise ProblemError("cycle.ramp_up", self.ramp_up,
+                               "ramp_up + hold + ramp_down must be > 0 s (the shaft must turn)")
+        _positive(self, "drive_torque_limit", "torque", "N*m")
+
+    @property
+    def duration(self) -> float:
+        """ramp_up + hold + ramp_down + rest [s]."""
+        return self.ramp_up + self.hold + self.ramp_down + self.rest
+
+    @property
+    def top_speed_rpm(self) -> float:
+        return self.top_speed * 60.0 / TWO_PI
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Film grid: ``circumferential`` × ``axial`` cells (see docs/conventions.md)."""
+
+    circumferential: int
+    axial: int
+    _section: ClassVar[str] = "grid"
+
+    def __post_init__(self):
+        for name, (lo, hi) in GRID_LIMITS.items():
+            value = getattr(self, name)
+            key = f"grid.{name}"
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise ProblemError(key, value, f"must be an integer number of cells in [{lo}, {hi}]")
+            if not lo <= value <= hi:
+                raise ProblemError(key, value, f"must be an integer number of cells in [{lo}, {hi}]")
+            object.__setattr__(self, name, int(value))
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Numerical settings. ``rtol``, ``atol``: IDAS tolerances; ``cavitation_width``: smoothing
+    width of the cavitation switch on the fill ratio [-]; ``friction_regularisation_speed``: surface
+    speed [m/s] over which the sign of the sliding speed in the asperity friction is smoothed."""
+
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    cavitation_width: float = 1e-4
+    friction_regularisation_speed: float = 1e-3
+    _section: ClassVar[str] = "solver"
+
+    def __post_init__(self):
+        _number(self, "rtol", "a relative tolerance", "", lo=0.0, hi=1.0, lo_open=True,
+                hi_open=True)
+        _positive(self, "atol", "absolute tolerance", "")
+        _number(self, "cavitation_width", "a smoothing width of the fill ratio", "", lo=0.0,
+                hi=1.0, lo_open=True, hi_open=True)
+        _positive(self, "friction_regularisation_speed", "speed", "m/s")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A complete problem: geometry, oil, surfaces, contact, wear, shaft, cycle, grid, solver."""
+
+    name: str
+    bearing: Bearing
+    lubricant: Lubricant
+    surfaces: Surfaces
+    contact: Contact
+    wear: Wear
+    shaft: Shaft
+    cycle: Cycle
+    grid: Grid
+    solver: Solver = dataclasses.field(default_factory=Solver)
+    _section: ClassVar[str] = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ProblemError("name", self.name, "must be a non-empty string")
+        for name, cls in (("bearing", Bearing), ("lubricant", Lubricant), ("surfaces", Surfaces),
+                          ("contact", Contact), ("wear", Wear), ("shaft", Shaft), ("cycle", Cycle),
+                          ("grid", Grid), ("solver", Solver)):
+            _instance(name, getattr(self, name), cls, f"a {cls.__name__}")
+        sigma, c = self.surfaces.combined_rms_roughness, self.bearing.radial_clearance
+        if sigma >= MAX_ROUGHNESS_TO_CLEARANCE * c:
+            shell, shaft = self.surfaces.shell, self.surfaces.shaft
+            which = "shell" if shell.rms_roughness >= shaft.rms_roughness else "shaft"
+            raise ProblemError(
+                f"surfaces.{which}.rms_roughness", getattr(self.surfaces, which).rms_roughness,
+                f"the combined RMS roughness sqrt(σ_shell² + σ_shaft²) = {sigma:.6g} m must be "
+                f"< radial_clearance/3 = {c / 3:.6g} m")
+        if self.wear.archard_coefficient > 0.0 and self.surfaces.shell.hardness is None:
+            raise ProblemError("surfaces.shell.hardness", None,
+                               "required when wear.archard_coefficient > 0 (Archard: wear rate = "
+                               'k·p·U/H), a positive pressure, e.g. "1470 MPa"', missing=True)
+
+    def with_grid(self, circumferential: int, axial: int) -> "Problem":
+        """A copy of this problem on another film grid."""
+        return dataclasses.replace(self, grid=Grid(circumferential, axial))
+
+
+# ----------------------------------------------------------------------------------------------
+# reading
+# ----------------------------------------------------------------------------------------------
+_REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class _Key:
+    name: str
+    kind: str  # a jbopt.units dimension, or "str", "int", "viscosity", "supply", "table"
+    default: Any = _REQUIRED
+
+
+# What each table accepts, in the order of the docs. Defaults are the dataclass defaults.
+_SPEC: dict[str, tuple[_Key, ...]] = {
+    "": (
+        _Key("name", "str"), _Key("bearing", "table"), _Key("lubricant", "table"),
+        _Key("surfaces", "table"), _Key("contact", "table"), _Key("wear", "table", None),
+        _Key("shaft", "table"), _Key("cycle", "table"), _Key("grid", "table"),
+        _Key("solver", "table", None),
+    ),
+    "bearing": (
+        _Key("diameter", "length"), _Key("width", "length"), _Key("radial_clearance", "length"),
+        _Key("supply", "supply", ()),
+    ),
+    "supply": (
+        _Key("kind", "str"), _Key("angle", "angle"), _Key("circumferential_size", "length"),
+        _Key("axial_size", "length", None), _Key("pressure", "pressure", 0.0),
+        _Key("axial_position", "length", 0.0),
+    ),
+    "lubricant": (
+        _Key("viscosity", "viscosity"), _Key("temperature", "temperature", None),
+        _Key("density", "density"), _Key("bulk_modulus", "pressure"),
+    ),
+    "viscosity.constant": (_Key("law", "str"), _Key("value", "viscosity")),
+    "viscosity.vogel": (
+        _Key("law", "str"), _Key("a", "viscosity"), _Key("b", "temperature_difference"),
+        _Key("c", "temperature"),
+    ),
+    "surfaces": (_Key("shell", "table"), _Key("shaft", "table")),
+    "surface": (
+        _Key("rms_roughness", "length"), _Key("delta", "length"),
+        _Key("peklenik_gamma", "dimensionless"), _Key("hardness", "pressure", None),
+    ),
+    "contact": (
+        _Key("elastic_factor", "dimensionless"), _Key("composite_modulus", "pressure"),
+        _Key("boundary_friction", "dimensionless"),
+    ),
+    "wear": (_Key("archard_coefficient", "dimensionless", 0.0),),
+    "shaft": (
+        _Key("mass", "mass"), _Key("polar_inertia", "moment_of_inertia"), _Key("load", "force"),
+    ),
+    "cycle": (
+        _Key("top_speed", "angular_speed"), _Key("ramp_up", "time"), _Key("hold", "time"),
+        _Key("ramp_down", "time"), _Key("rest", "time"), _Key("drive_torque_limit", "torque"),
+    ),
+    "grid": (_Key("circumferential", "int"), _Key("axial", "int")),
+    "solver": (
+        _Key("rtol", "dimensionless", 1e-6), _Key("atol", "dimensionless", 1e-9),
+        _Key("cavitation_width", "dimensionless", 1e-4),
+        _Key("friction_regularisation_speed", "speed", 1e-3),
+    ),
+}
+_VISCOSITY_LAWS = ("constant", "vogel")
+
+
+class _Reader:
+    """Reads one TOML document (a dict) into a Problem, with errors naming ``source``."""
+
+    def __init__(self, doc: Any, source: str):
+        self.doc = doc
+        self.source = source
+
+    def error(self, key, value, accepted, missing=False):
+        return ProblemError(key, value, accepted, self.source, missing)
+
+    @staticmethod
+    def join(path: str, key: str) -> str:
+        return f"{path}.{key}" if path else key
+
+    def table(self, value, path: str, spec_name: str) -> dict[str, Any]:
+        """Check the keys of a table against its spec; return {key: raw value} (present keys)."""
+        if not isinstance(value, dict):
+            raise self.error(path, value, "must be a table ([section] or { key = value, ... })")
+        spec = {k.name: k for k in _SPEC[spec_name]}
+        for key in value:
+            if key not in spec:
+                close = difflib.get_close_matches(key, list(spec), n=1, cutoff=0.6)
+                hint = f"did you mean {close[0]!r}? " if close else ""
+                raise self.error(self.join(path, key), value[key],
+                                 f"unknown key; {hint}valid keys here: {', '.join(spec)}")
+        for k in spec.values():
+            if k.default is _REQUIRED and k.name not in value:
+                raise self.error(self.join(path, k.name), None,
+                                 f"required: {self.describe(k)}", missing=True)
+        return value
+
+    @staticmethod
+    def describe(k: _Key) -> str:
+        if k.kind in DIMENSIONS:
+            d = DIMENSIONS[k.kind]
+            return f"{d.noun}, e.g. {d.example}"
+        return {
+            "str": "a string", "int": "an integer", "table": f"a [{k.name}] table",
+            "viscosity": 'a viscosity, e.g. "10 mPa*s", or { law = "vogel", a = ..., b = ..., '
+                         "c = ... }",
+            "supply": "[[bearing.supply]] tables",
+        }[k.kind]
+
+    def scalar(self, value, key: str, kind: str):
+        if kind == "str":
+            if not isinstance(value, str):
+                raise self.error(key, value, "must be a string")
+            return value
+        if kind == "int":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise self.error(key, value, "must be an integer (no quotes, no decimal point)")
+            return value
+        try:
+            return parse_quantity(value, kind, key)
+        except QuantityError as exc:
+            raise self.error(key, value, exc.accepted) from None
+
+    def fields(self, value, path: str, spec_name: str) -> dict[str, Any]:
+        """Parse a table whose keys are all scalars into dataclass keyword arguments."""
+        raw = self.table(value, path, spec_name)
+        return {k.name: self.scalar(raw[k.name], self.join(path, k.name), k.kind)
+                for k in _SPEC[spec_name] if k.name in raw}
+
+    def build(self, cls, kwargs: dict, path: str):
+        """cls(**kwargs), with its ProblemError moved to ``path`` and given the written value."""
+        try:
+            return cls(**kwargs)
+        except ProblemError as exc:
+            raise self.relocate(exc, cls._section, path) from None
+
+    def relocate(self, exc: ProblemError, section: str, path: str) -> ProblemError:
+        key = exc.key
+        if section and (key == section or key.startswith((section + ".", section + "["))):
+            key = path + key[len(section):]
+        value = exc.value
+        if not exc.missing:
+            found, raw = _lookup(self.doc, key)
+            if found:
+                value = raw
+        return ProblemError(key, value, exc.accepted, self.source, exc.missing)
+
+    # -- sections ------------------------------------------------------------------------------
+    def problem(self) -> Problem:
+        top = self.table(self.doc, "", "")
+        name = self.scalar(top["name"], "name", "str")
+        parts = {
+            "bearing": self.bearing(top["bearing"]),
+            "lubricant": self.lubricant(top["lubricant"]),
+            "surfaces": self.surfaces(top["surfaces"]),
+            "contact": self.build(Contact, self.fields(top["contact"], "contact", "contact"),
+                                  "contact"),
+            "wear": self.build(Wear, self.fields(top.get("wear", {}), "wear", "wear"), "wear"),
+            "shaft": self.build(Shaft, self.fields(top["shaft"], "shaft", "shaft"), "shaft"),
+            "cycle": self.build(Cycle, self.fields(top["cycle"], "cycle", "cycle"), "cycle"),
+            "grid": self.build(Grid, self.fields(top["grid"], "grid", "grid"), "grid"),
+            "solver": self.build(Solver, self.fields(top.get("solver", {}), "solver", "solver"),
+                                 "solver"),
+        }
+        return self.build(Problem, dict(name=name, **parts), "")
+
+    def bearing(self, value) -> Bearing:
+        raw = self.table(value, "bearing", "bearing")
+        kwargs = {k: self.scalar(raw[k], f"bearing.{k}", "length")
+                  for k in ("diameter", "width", "radial_clearance")}
+        supplies = raw.get("supply", [])
+        if not isinstance(supplies, list):
+            raise self.error("bearing.supply", supplies,
+                             "must be an array of tables: write each supply as [[bearing.supply]]")
+        items = []
+        for i, item in enumerate(supplies):
+            path = f"bearing.supply[{i}]"
+            items.append(self.build(Supply, self.fields(item, path, "supply"), path))
+        kwargs["supply"] = tuple(items)
+        return self.build(Bearing, kwargs, "bearing")
+
+    def lubricant(self, value) -> Lubricant:
+        raw = self.table(value, "lubricant", "lubricant")
+        kwargs = {k.name: self.scalar(raw[k.name], f"lubricant.{k.name}", k.kind)
+                  for k in _SPEC["lubricant"] if k.name in raw and k.kind != "viscosity"}
+        kwargs.setdefault("temperature", None)
+        kwargs["viscosity"] = self.viscosity(raw["viscosity"])
+        return self.build(Lubricant, kwargs, "lubricant")
+
+    def viscosity(self, value):
+        path = "lubricant.viscosity"
+        if not isinstance(value, dict):
+            return self.make_law(ConstantViscosity, {"value": self.scalar(value, path, "viscosity")},
+                                 path, inline=True)
+        law = value.get("law", _REQUIRED)
+        if law is _REQUIRED:
+            raise self.error(f"{path}.law", None,
+                             f"required in a viscosity table: one of {', '.join(_VISCOSITY_LAWS)}",
+                             missing=True)
+        if law not in _VISCOSITY_LAWS:
+            raise self.error(f"{path}.law", law, f"must be one of {', '.join(_VISCOSITY_LAWS)}")
+        kwargs = self.fields(value, path, f"viscosity.{law}")
+        del kwargs["law"]
+        cls = ConstantViscosity if law == "constant" else VogelViscosity
+        return self.make_law(cls, kwargs, path)
+
+    def make_law(self, cls, kwargs, path, inline=False):
+        # Check what Lubricant checks too, but before the law's own checks (uniform messages).
+        for name, v in kwargs.items():
+            key = path if inline else f"{path}.{name}"
+            if (name in ("value", "a", "b") and not v > 0) or (name == "c" and not v >= 0):
+                found, raw = _lookup(self.doc, key)
+                need = "must be >= 0 K (absolute scale)" if name == "c" else "must be positive"
+                raise self.error(key, raw if found else v, need)
+        try:
+            return cls(**kwargs)
+        except (TypeError, ValueError) as exc:  # the law's own checks
+            raise self.error(path, _lookup(self.doc, path)[1], f"rejected by {cls.__name__}: "
+                             f"{exc}") from None
+
+    def surfaces(self, value) -> Surfaces:
+        raw = self.table(value, "surfaces", "surfaces")
+        parts = {}
+        for name in ("shell", "shaft"):
+            path = f"surfaces.{name}"
+            parts[name] = self.build(Surface, self.fields(raw[name], path, "surface"), path)
+        return self.build(Surfaces, parts, "surfaces")
+
+
+def _lookup(doc: Any, key: str) -> tuple[bool, Any]:
+    """The raw value at a dotted key such as ``bearing.supply[1].angle`` (found, value)."""
+    node = doc
+    for part in key.split(".") if key else []:
+        name, _, index = part.partition("[")
+        if not isinstance(node, dict) or name not in node:
+            return False, None
+        node = node[name]
+        if index:
+            i = int(index.rstrip("]"))
+            if not isinstance(node, list) or i >= len(node):
+                return False, None
+            node = node[i]
+    return True, node
+
+
+def problem_from_dict(d: dict, source: str = "<dict>") -> Problem:
+    """Build a Problem from a TOML-like dict (values with unit strings, as in a file)."""
+    return _Reader(d, source).problem()
+
+
+def load_problem(path: str | os.PathLike) -> Problem:
+    """Read a problem file (TOML with units; see docs/problem-format.md)."""
+    source = os.fspath(path)
+    with open(path, "rb") as f:
+        data = f.read()
+    try:
+        doc = tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ProblemError("(file)", None, f"is not UTF-8 text: {exc}", source, True) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemError("(toml)", None, f"is not valid TOML: {exc}", source, True) from None
+    return problem_from_dict(doc, source)
+
+
+# ----------------------------------------------------------------------------------------------
+# writing
+# ----------------------------------------------------------------------------------------------
+def _toml_value(value: Any, kind: str) -> str:
+    if kind == "str":
+        return format_value(value)
+    if kind == "int":
+        return str(int(value))
+    q = format_quantity(value, kind)
+    return repr(q) if isinstance(q, float) else format_value(q)
+
+
+def _section_lines(obj, spec_name: str, skip=()) -> list[str]:
+    lines = []
+    for k in _SPEC[spec_name]:
+        if k.name in skip:
+            continue
+        value = getattr(obj, k.name)
+        if value is None:
+            continue  # optional key left out (e.g. a surface without hardness)
+        lines.append(f"{k.name} = {_toml_value(value, k.kind)}")
+    return lines
+
+
+def _viscosity_toml(law) -> str:
+    if isinstance(law, ConstantViscosity):
+        return _toml_value(law.value, "viscosity")
+    if isinstance(law, VogelViscosity):
+        return ('{ law = "vogel", '
+                f"a = {_toml_value(law.a, 'viscosity')}, "
+                f"b = {_toml_value(law.b, 'temperature_difference')}, "
+                f"c = {_toml_value(law.c, 'temperature')} }}")
+    raise TypeError(f"cannot write viscosity law {type(law).__name__}")  # pragma: no cover
+
+
+def problem_to_toml(problem: Problem) -> str:
+    """The problem as a TOML file: SI units, floats in repr precision (round trip is exact)."""
+    out = [
+        "# jbopt problem file written by jbopt.problem.problem_to_toml (SI units)",
+        f"name = {_toml_value(problem.name, 'str')}",
+        "",
+        "[bearing]",
+        *_section_lines(problem.bearing, "bearing", skip=("supply",)),
+    ]
+    for s in problem.bearing.supply:
+        out += ["", "[[bearing.supply]]", *_section_lines(s, "supply")]
+    lub = problem.lubricant
+    out += ["", "[lubricant]", f"viscosity = {_viscosity_toml(lub.viscosity)}",
+            *_section_lines(lub, "lubricant", skip=("viscosity",))]
+    for name in ("shell", "shaft"):
+        out += ["", f"[surfaces.{name}]", *_section_lines(getattr(problem.surfaces, name),
+                                                           "surface")]
+    for name in ("contact", "wear", "shaft", "cycle", "grid", "solver"):
+        out += ["", f"[{name}]", *_section_lines(getattr(problem, name), name)]
+    return "\n".join(out) + "\n"
+
+
+def save_problem(problem: Problem, path: str | os.PathLike) -> None:
+    """Write :func:`problem_to_toml` to ``path`` (UTF-8)."""
+    with open(path, "w", encoding="utf-8", newline="\n") as f:
+        f.write(problem_to_toml(problem))
