@@ -1,0 +1,405 @@
+"""The mixed-EHL journal bearing as one CasADi DAE ``{x, z, p, ode, alg, quad}``.
+
+Built once per problem and grid; everything that a cycle, a wear block or an optimiser changes is
+a parameter symbol, so the same DAE is re-solved and differentiated without rebuilding.
+
+Film (finite volumes on the unwrapped film, docs/conventions.md). The differential state of each
+non-supply cell is its oil content per unit area m = Θ·h_T (Θ fill ratio = density ratio, h_T the
+Patir–Cheng expected gap): Elrod's mass-conserving form of the JFO conditions. The pressure follows
+from the fill ratio through the lubricant bulk modulus β with a smoothed switch of width w:
+
+    p = β·w·softplus((Θ − 1)/w)      (≈ β(Θ − 1) in the full film, ≈ 0 in cavitation)
+
+so every cell keeps the same role (index 1, no switching between p and Θ), dm/dt = −div(flux) is an
+explicit ODE and oil mass is conserved through rupture and reformation to the integrator's
+tolerance. Face fluxes (per unit length, positive along +x = rotation, +y):
+
+    q_x = −φ_x h_T³/(12η) ∂p/∂x + U/2·Θ_up·h_T + U/2·σ·φ_s·Θ_up    (Θ upwind, h_T face-averaged)
+    q_y = −φ_y h_T³/(12η) ∂p/∂y                                      (p = 0 ghost at both edges)
+
+Supply cells are held at their supply pressure (Θ = 1 + p_s/β); the oil they give up is the
+supply flow. Squeeze enters through h_T(e(t)): no ė appears in the film equations.
+
+Contact: Greenwood–Tripp p_a = K·E*·F_5/2(h/σ) on the nominal gap h. Shaft: two translational
+degrees of freedom with mass, m_s·ë = F_film + F_asperity + W (nonlinear forces, no linearisation);
+speed either prescribed (dω/dt = a(t), linear in time within a segment) or driven by a torque,
+J·dω/dt = T_drive − M_friction. Friction torque on the shaft (seed Eqs. 3–5):
+
+    τ = η·U/h·(φ_f − φ_fs)·Θ_f + φ_fp·(h_T/2)·∂p/∂x + μ_Bound·p_a·sgn(U)
+
+(Θ_f = min(Θ, 1), smoothed: only the oil-wetted fraction of a cavitated cell shears; sgn smoothed
+with tanh(U/v_reg)). Wear: Archard, shell wear rate C·p_a·|U|/H per cell, integrated as
+quadratures together with the wear volume, the friction energy and the oil flows.
+
+Scaling (what IDAS sees): s = m/c, q = e/c, r = ė·t_ref/c (t_ref = 1 ms), w = ω/ω_ref, segment time
+τ ∈ [0, 1] with t = t_start + T·τ. Algebraic states: running partial sums over the
+rings of cells (i = 0..Nc−1) of F_x/W_ref, F_y/W_ref, M_f/(W_ref·R), interleaved per ring; the last
+triple is the total. A global integral written as one sum makes a dense Jacobian row, which makes
+CasADi's coloured Jacobian and the sparse LU factors cost O(N²); partial sums keep every row thin.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from jbopt.grid import FilmGrid
+from jbopt.laws import contact as gt
+from jbopt.laws import flow_factors as pc
+
+T_REF = 1e-3  # s, velocity scale of the shaft state
+N_RING = 5  # ring partial sums per ring: F_x, F_y, M_f, supply flow, leakage flow
+
+# names of the parameter vector entries (before the per-cell wear depth field)
+SCALAR_PARAMETERS = (
+    "duration",  # T [s] of the segment
+    "accel_start",  # a at τ = 0 [rad/s²] (prescribed-speed mode)
+    "accel_end",  # a at τ = 1 [rad/s²]
+    "drive_torque",  # [N m] (torque-driven mode)
+    "torque_driven",  # 0: speed prescribed, 1: J dω/dt = T_drive − M_f
+    "load_x",  # external load components [N]
+    "load_y",
+    "t_start",  # absolute time at τ = 0 [s] (for outputs only)
+)
+QUADRATURES = (
+    "wear_volume",  # m³
+    "friction_energy",  # J
+    "asperity_friction_energy",  # J
+)
+
+
+def _softplus(x):
+    return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where each quantity sits in x, z, p and quad."""
+
+    n_film: int  # film states (non-supply cells)
+    n_cells: int
+
+    @property
+    def film(self) -> slice:
+        return slice(0, self.n_film)
+
+    @property
+    def eccentricity(self) -> slice:  # q = e/c
+        return slice(self.n_film, self.n_film + 2)
+
+    @property
+    def velocity(self) -> slice:  # r = ė·t_ref/c
+        return slice(self.n_film + 2, self.n_film + 4)
+
+    @property
+    def speed(self) -> int:  # w = ω/ω_ref
+        return self.n_film + 4
+
+    @property
+    def oil_supplied(self) -> int:  # V_supply/(A·c): oil the supply gave the film, cumulative
+        return self.n_film + 5
+
+    @property
+    def oil_leaked(self) -> int:  # V_leak/(A·c): oil that left the film at the edges
+        return self.n_film + 6
+
+    @property
+    def n_x(self) -> int:
+        return self.n_film + 7
+
+    @property
+    def n_p(self) -> int:
+        return len(SCALAR_PARAMETERS) + self.n_cells
+
+    def p_index(self, name: str) -> int:
+        return SCALAR_PARAMETERS.index(name)
+
+    @property
+    def wear_depth(self) -> slice:
+        return slice(len(SCALAR_PARAMETERS), self.n_p)
+
+    @property
+    def n_q(self) -> int:
+        return len(QUADRATURES) + self.n_cells
+
+    def q_index(self, name: str) -> int:
+        return QUADRATURES.index(name)
+
+    @property
+    def wear_depth_q(self) -> slice:
+        return slice(len(QUADRATURES), self.n_q)
+
+
+class BearingModel:
+    """The discretised bearing: DAE dict, state layout, output functions (built once)."""
+
+    def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX):
+        self._sx = symbolic
+        self.problem = problem
+        self.grid = FilmGrid.from_problem(problem, grid)
+        g = self.grid
+        self.layout = Layout(n_film=len(g.free_cells), n_cells=g.n_cells)
+        b, lub, sh = problem.bearing, problem.lubricant, problem.shaft
+        self.clearance = b.radial_clearance
+        self.radius = g.radius
+        self.speed_ref = problem.cycle.top_speed
+        self.load_ref = sh.load
+        self.viscosity = lub.dynamic_viscosity()
+        self.bulk_modulus = lub.bulk_modulus
+        self.cavitation_width = problem.solver.cavitation_width
+        self.friction_speed = getattr(problem.solver, "friction_regularisation_speed", 1e-3)
+        shell, shaft = problem.surfaces.shell, problem.surfaces.shaft
+        self.pair = pc.SurfacePair(
+            sigma_shaft=shaft.rms_roughness,
+            sigma_shell=shell.rms_roughness,
+            gamma_shaft=shaft.peklenik_gamma,
+            gamma_shell=shell.peklenik_gamma,
+        )
+        self.smooth = self.pair.smooth
+        # m³: the oil-flow states count in units of 10⁴ film volumes, so that their error weight
+        # does not steer the step size (they are bookkeeping, exact by construction)
+        self.oil_scale = 1e4 * 2 * np.pi * self.radius * b.width * self.clearance
+        self._cache = {}  # derived CasADi functions (equilibria, integrators), built on first use
+        self._build()
+
+    # ------------------------------------------------------------------------------------------
+    def _build(self):
+        g, L = self.grid, self.layout
+        c, R = self.clearance, self.radius
+        x = self._sx.sym("x", L.n_x)
+        z = self._sx.sym("z", N_RING * g.circumferential)
+        p = self._sx.sym("p", L.n_p)
+        tau = self._sx.sym("tau")
+        self._sym = dict(x=x, z=z, p=p, t=tau)
+        par = {name: p[i] for i, name in enumerate(SCALAR_PARAMETERS)}
+        wear = p[L.wear_depth]
+        q, r, w = x[L.eccentricity], x[L.velocity], x[L.speed]
+        omega = w * self.speed_ref
+        fields = self.film_fields(x[L.film], q, omega, wear)
+        alg, Fz, Mz, Qs, Ql = self.ring_sums(fields, z)
+        W, T = self.load_ref, par["duration"]
+        load = ca.vertcat(par["load_x"], par["load_y"])
+        accel_prescribed = par["accel_start"] + (par["accel_end"] - par["accel_start"]) * tau
+        J = self.problem.shaft.polar_inertia
+        accel_driven = (par["drive_torque"] - Mz) / J
+        td = par["torque_driven"]
+        domega = (1 - td) * accel_prescribed + td * accel_driven
+        ode = ca.vertcat(
+            T * fields["dm_dt"] / c,
+            T * r / T_REF,
+            T * (T_REF / c) * (Fz + load) / self.problem.shaft.mass,
+            T * domega / self.speed_ref,
+            # the oil flows as differential states, not quadratures: inside the Newton system the
+            # linear invariant Σm·A − V_supply + V_leak is kept exactly by every Newton step, so the
+            # mass balance closes to round-off instead of to the integrator tolerance
+            T * Qs / self.oil_scale,
+            T * Ql / self.oil_scale,
+        )
+        quad = ca.vertcat(
+            T * fields["wear_rate_volume"],
+            T * Mz * omega,
+            T * fields["asperity_torque"] * omega,
+            T * fields["wear_rate_depth"],
+        )
+        self.dae = {"x": x, "z": z, "p": p, "t": tau, "ode": ode, "alg": alg, "quad": quad}
+        # outputs evaluated on a stored trajectory (numbers), one sample per call, mapped
+        out = dict(fields)
+        out["drive_torque"] = J * domega + Mz
+        out["acceleration"] = domega
+        out["omega"] = omega
+        self.output_names = [
+            "film_thickness", "film_pressure", "fill_ratio", "asperity_pressure",
+            "force_film", "force_asperity", "hydrodynamic_torque", "asperity_torque",
+            "friction_torque", "drive_torque", "acceleration", "omega", "film_mass",
+            "wear_rate_volume", "side_flow",
+        ]
+        self.outputs = ca.Function(
+            "outputs", [x, z, p, tau], [out[n] for n in self.output_names],
+            ["x", "z", "p", "t"], self.output_names,
+        )
+        self.residual = ca.Function(
+            "residual", [x, z, p, tau], [ode, alg], ["x", "z", "p", "t"], ["ode", "alg"]
+        )
+
+    def ring_sums(self, fields, z):
+        """Algebraic residuals of the ring partial sums, and the totals (force [N], torque [N m]).
+
+        Global integrals as running partial sums over the rings of cells, one algebraic triple per
+        ring: no dense row appears in the Jacobian (see module docstring).
+        """
+        W, R, nc = self.load_ref, self.radius, self.grid.circumferential
+        Q = self.oil_scale
+        ring = ca.vertcat(
+            fields["ring_force"][0, :] / W, fields["ring_force"][1, :] / W,
+            fields["ring_torque"] / (W * R),
+            fields["ring_supply"] / Q, fields["ring_leakage"] / Q,
+        )  # N_RING x Nc
+        zr = ca.reshape(z, N_RING, nc)
+        prev = ca.horzcat(ca.DM.zeros(N_RING, 1), zr[:, :-1])
+        tot = zr[:, -1]
+        return ca.vec(zr - prev - ring), tot[:2] * W, tot[2] * W * R, tot[3] * Q, tot[4] * Q
+
+    # ------------------------------------------------------------------------------------------
+    def film_fields(self, s_free, q, omega, wear, pressure_free=None):
+        """Film, contact and friction fields as CasADi expressions of the state (all SI).
+
+        With ``pressure_free`` the pressures of the free cells are given directly instead of the
+        oil contents (used at rest, where the film equations are linear in p and a cavitated cell
+        would be neutral in the content formulation); the fill ratio is then 1.
+        """
+        g = self.grid
+        c, R = self.clearance, self.radius
+        beta, wth = self.bulk_modulus, self.cavitation_width
+        eta = self.viscosity
+        nc, na, n = g.circumferential, g.axial, g.n_cells
+        free, sup = g.free_cells, g.supply_cells
+        th = g.cell_theta
+        cos_t, sin_t = ca.DM(np.cos(th)), ca.DM(np.sin(th))
+        h = c - c * q[0] * cos_t - c * q[1] * sin_t + wear
+        U = omega * R
+        pair = self.pair
+        if self.smooth:
+            sigma = 0.0
+            hT = h
+            phx = phy = ca.DM.ones(n)
+            phs = ca.DM.zeros(n)
+            couette = 1 / h  # η U/h·φ_f with φ_f = 1, φ_fs = 0
+            phfp = ca.DM.ones(n)
+            pa = ca.DM.zeros(n)
+        else:
+            sigma = pair.sigma
+            H = h / sigma
+            hT = pc.expected_gap(h, sigma)
+            phx = pc.pressure_flow_factor_x(H, pair)
+            phy = pc.pressure_flow_factor_y(H, pair)
+            phs = pc.shear_flow_factor(H, pair)
+            couette = pc.shear_stress_factor_f_over_H(H) / sigma - pc.shear_stress_factor_fs(H, pair) / hT
+            phfp = pc.shear_stress_factor_fp(H, pair)
+            con = self.problem.contact
+            pa = gt.asperity_pressure(h, sigma, con.elastic_factor, con.composite_modulus)
+        # oil content and fill ratio of every cell: states in free cells, full film in supply cells
+        p_sup = g.supply_pressure[sup]
+        theta_sup = 1 + p_sup / beta
+        fill = self._sx.zeros(n)
+        pres = self._sx.zeros(n)
+        if pressure_free is None:
+            fill_free = c * s_free / hT[free.tolist()]
+            fill[free.tolist()] = fill_free
+            pres[free.tolist()] = beta * wth * _softplus((fill_free - 1) / wth)
+        else:
+            fill[free.tolist()] = 1.0
+            pres[free.tolist()] = pressure_free
+        if len(sup):
+            fill[sup.tolist()] = ca.DM(theta_sup)
+            pres[sup.tolist()] = ca.DM(p_sup)
+            pa[sup.tolist()] = 0  # grooves and holes are recessed: no asperity contact there
+        k = np.arange(n)
+        i, j = k // na, k % na
+        east = (((i + 1) % nc) * na + j).tolist()
+        west = (((i - 1) % nc) * na + j).tolist()
+        north = np.minimum(j + 1, na - 1) + i * na
+        south = np.maximum(j - 1, 0) + i * na
+        top, bottom = ca.DM((j == na - 1).astype(float)), ca.DM((j == 0).astype(float))
+        dx, dy = g.dx, g.dy
+        Gx = phx * hT**3 / (12 * eta)
+        Gy = phy * hT**3 / (12 * eta)
+        # circumferential flux through the east face of every cell
+        Gx_f = 0.5 * (Gx + Gx[east])
+        hT_f = 0.5 * (hT + hT[east])
+        phs_f = 0.5 * (phs + phs[east])
+        fill_up = ca.if_else(U >= 0, fill, fill[east])  # upwind in the sliding direction
+        qx = -Gx_f * (pres[east] - pres) / dx + 0.5 * U * fill_up * (hT_f + sigma * phs_f)
+        # axial flux through the north face; at the edges a p = 0 ghost half a cell away
+        Gy_f = 0.5 * (Gy + Gy[north.tolist()])
+        qn_inner = -Gy_f * (pres[north.tolist()] - pres) / dy
+        qn_edge = Gy * pres / (0.5 * dy)
+        qn = (1 - top) * qn_inner + top * qn_edge
+        qs_edge = -Gy * pres / (0.5 * dy)
+        qs = (1 - bottom) * qn[south.tolist()] + bottom * qs_edge
+        div = (qx - qx[west]) / dx + (qn - qs) / dy
+        dm_dt = -div[free.tolist()]
+        area = g.cell_area
+        leak_cell = (top * qn_edge - bottom * qs_edge) * dx  # m³/s leaving at the edges
+        side_flow = ca.sum1(leak_cell)
+        leakage_flow = ca.sum1(leak_cell[free.tolist()])
+        # supply flow = what the supply cells give to the film cells (net outflow less own leakage)
+        if len(sup):
+            supply_flow = ca.sum1(div[sup.tolist()] * area - leak_cell[sup.tolist()])
+        else:
+            supply_flow = self._sx(0)
+        # forces on the shaft: pressure pushes the shaft away from the wall at θ
+        Fh = -area * ca.vertcat(ca.dot(pres, cos_t), ca.dot(pres, sin_t))
+        Fa = -area * ca.vertcat(ca.dot(pa, cos_t), ca.dot(pa, sin_t))
+        # friction on the shaft surface (supply cells excluded: recessed, no shear)
+        wet = 1 - wth * _softplus((1 - fill) / wth)  # smooth min(Θ, 1)
+        dpdx = (pres[east] - pres[west]) / (2 * dx)
+        tau_h = eta * U * couette * wet + phfp * 0.5 * hT * dpdx
+        mu = self.problem.contact.boundary_friction
+        sgn = ca.tanh(U / self.friction_speed)
+        tau_a = mu * pa * sgn
+        mask = ca.DM((~g.supply_cell).astype(float))
+        M_h = R * area * ca.dot(mask, tau_h)
+        M_a = R * area * ca.dot(mask, tau_a)
+        ring = lambda v: ca.sum1(ca.reshape(v, na, nc))  # sum over each ring of cells, 1 x Nc
+        ring_force = -area * ca.vertcat(ring((pres + pa) * cos_t), ring((pres + pa) * sin_t))
+        ring_torque = R * area * ring(mask * (tau_h + tau_a))
+        free_mask = ca.DM((~g.supply_cell).astype(float))
+        ring_leakage = ring(free_mask * leak_cell)
+        ring_supply = ring((1 - free_mask) * (div * area - leak_cell))
+        k_wear = self.problem.wear.archard_coefficient
+        if self.smooth or k_wear == 0:
+            wear_depth_rate = ca.DM.zeros(n)
+        else:  # Archard: depth rate C·p_a·|U|/H (U·tanh(U/v) is a smooth |U|)
+            wear_depth_rate = k_wear * pa * U * sgn / self.problem.surfaces.shell.hardness
+        return {
+            "film_thickness": h,
+            "film_pressure": pres,
+            "fill_ratio": fill,
+            "asperity_pressure": pa,
+            "ring_force": ring_force,
+            "ring_torque": ring_torque,
+            "ring_supply": ring_supply,
+            "ring_leakage": ring_leakage,
+            "force_film": Fh,
+            "force_asperity": Fa,
+            "hydrodynamic_torque": M_h,
+            "asperity_torque": M_a,
+            "friction_torque": M_h + M_a,
+            "film_mass": area * ca.sum1(fill * hT),
+            "dm_dt": dm_dt,
+            "wear_rate_depth": wear_depth_rate,
+            "wear_rate_volume": area * ca.sum1(wear_depth_rate),
+            "supply_flow": supply_flow,
+            "leakage_flow": leakage_flow,
+            "side_flow": side_flow,
+        }
+
+    # ------------------------------------------------------------------------------------------
+    def parameters(self, duration=1.0, accel_start=0.0, accel_end=None, drive_torque=0.0,
+                   torque_driven=False, load=None, t_start=0.0, wear_depth=None) -> np.ndarray:
+        """The numeric parameter vector of one segment."""
+        L = self.layout
+        pv = np.zeros(L.n_p)
+        lx, ly = (self.load_ref, 0.0) if load is None else load
+        vals = dict(duration=duration, accel_start=accel_start,
+                    accel_end=accel_start if accel_end is None else accel_end,
+                    drive_torque=drive_torque, torque_driven=float(torque_driven),
+                    load_x=lx, load_y=ly, t_start=t_start)
+        for name, v in vals.items():
+            pv[L.p_index(name)] = v
+        if wear_depth is not None:
+            pv[L.wear_depth] = np.asarray(wear_depth, float).ravel()
+        return pv
+
+    def __str__(self) -> str:
+        L = self.layout
+        kind = "smooth" if self.smooth else f"rough, σ = {self.pair.sigma * 1e6:.3g} µm"
+        return (
+            f"BearingModel '{self.problem.name}' ({kind})\n"
+            f"  {self.grid}\n"
+            f"  DAE: {L.n_x} differential states ({L.n_film} film cells + shaft e, ė, ω), "
+            f"{N_RING * self.grid.circumferential} algebraic (ring partial sums of forces, torque, oil flows), {L.n_p} parameters, {L.n_q} quadratures"
+        )
+
+    __repr__ = __str__

@@ -1,0 +1,228 @@
+"""Equilibria of the discretised bearing, solved by Newton on the same equations IDAS integrates.
+
+* ``rest_equilibrium``: the shaft at rest (ω = 0, ė = 0) in static equilibrium on its asperities
+  under the load and the supply pressure, with the film in its steady state at rest: at ω = 0 the
+  film equations are linear in the pressure (pure Poiseuille flow from the supply to the edges), so
+  they are solved in the pressure variables, and the oil contents follow from the pressure law.
+* ``steady_state``: the shaft at constant speed and load, ė = 0, dm/dt = 0 in every cell: one
+  coupled Newton solve for all cell contents, the shaft position and the ring sums. Where Newton
+  from the short-bearing estimate does not converge, a homotopy in the load (from a light load,
+  where the full-film guess is good, to the requested load) provides the starting points.
+"""
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from jbopt.laws import contact as gt
+from jbopt.laws import flow_factors as pc
+from jbopt.model import N_RING
+from jbopt.newton import NewtonError, newton
+
+
+class EquilibriumError(RuntimeError):
+    pass
+
+
+def fill_from_pressure(p, bulk_modulus, width):
+    """Inverse of p = β·w·softplus((Θ − 1)/w), for p > 0 (stable for small and large p)."""
+    y = np.asarray(p, float) / (bulk_modulus * width)
+    if np.any(y <= 0):
+        raise EquilibriumError(f"non-positive film pressure {np.min(p):.3g} Pa at rest")
+    # log(expm1(y)) = y + log(1 − exp(−y))
+    return 1 + width * (y + np.log(-np.expm1(-y)))
+
+
+def _shaft_guess_on_asperities(model, wear):
+    """Eccentricity along the load line where the asperities alone carry the load."""
+    g, c = model.grid, model.clearance
+    con = model.problem.contact
+    cos_t = np.cos(g.cell_theta)
+    mask = ~g.supply_cell
+
+    def excess(qx):
+        h = c * (1 - qx * cos_t) + wear
+        pa = np.asarray(gt.asperity_pressure(h, model.pair.sigma, con.elastic_factor,
+                                             con.composite_modulus)) * mask
+        return g.cell_area * np.sum(pa * cos_t) - model.load_ref
+
+    lo, hi = 0.5, 1.0 + 10 * model.pair.sigma / c
+    while excess(hi) < 0:
+        hi += 10 * model.pair.sigma / c
+    return brentq(excess, lo, hi, xtol=1e-12)
+
+
+def rest_equilibrium(model, wear_depth=None, load=None):
+    """(x0, z0) of the shaft at rest on its asperities with the film at rest."""
+    if model.smooth:
+        raise EquilibriumError(
+            "surfaces.shell.rms_roughness = surfaces.shaft.rms_roughness = 0: smooth surfaces "
+            "carry no load at rest (no asperity contact); a start-stop cycle needs rough surfaces")
+    L, g = model.layout, model.grid
+    n = g.n_cells
+    wear = np.zeros(n) if wear_depth is None else np.asarray(wear_depth, float).ravel()
+    pv = model.parameters(wear_depth=wear, load=load)
+    P = model.load_ref / (2 * model.radius * g.width)  # specific load, pressure scale
+    key = ("rest",)
+    if key not in model._cache:
+        nf, nz = L.n_film, N_RING * g.circumferential
+        u = ca.MX.sym("u", nf + 2 + nz)
+        p = ca.MX.sym("p", L.n_p)
+        wsym = p[L.wear_depth]
+        fields = model.film_fields(None, u[nf:nf + 2], 0.0, wsym, pressure_free=P * u[:nf])
+        alg, Fz, *_ = model.ring_sums(fields, u[nf + 2:])
+        load_v = ca.vertcat(p[L.p_index("load_x")], p[L.p_index("load_y")])
+        res = ca.vertcat(fields["dm_dt"] / (model.clearance / 1e-3),
+                         (Fz + load_v) / model.load_ref, alg)
+        model._cache[key] = ca.Function("rest", [u, p], [res, ca.jacobian(res, u)])
+    F = model._cache[key]
+    qx = _shaft_guess_on_asperities(model, wear)
+    nz = N_RING * g.circumferential
+    u0 = np.concatenate([np.full(L.n_film, 0.0), [qx, 0.0], np.zeros(nz)])
+
+    def fun(u):
+        r, J = F(u, pv)
+        return np.asarray(r).ravel(), J.sparse()
+
+    try:
+        sol = newton(fun, u0, tol=1e-10)
+    except NewtonError as err:
+        raise EquilibriumError(f"static equilibrium at rest not found: {err}") from None
+    u = sol.u
+    p_free = P * u[:L.n_film]
+    q = u[L.n_film:L.n_film + 2]
+    h = model.clearance * (1 - q[0] * np.cos(g.cell_theta) - q[1] * np.sin(g.cell_theta)) + wear
+    hT = np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
+    theta = fill_from_pressure(p_free, model.bulk_modulus, model.cavitation_width)
+    x0 = np.zeros(L.n_x)
+    x0[L.film] = theta * hT[g.free_cells] / model.clearance
+    x0[L.eccentricity] = q
+    z0 = u[L.n_film + 2:]
+    return x0, z0
+
+
+def _steady_function(model):
+    key = ("steady",)
+    if key not in model._cache:
+        L, g = model.layout, model.grid
+        nf, nz = L.n_film, N_RING * g.circumferential
+        u = ca.MX.sym("u", nf + 2 + nz)
+        w = ca.MX.sym("w")
+        p = ca.MX.sym("p", L.n_p)
+        x = ca.vertcat(u[:nf + 2], ca.MX.zeros(2), w, ca.MX.zeros(2))
+        ode, alg = model.residual(x, u[nf + 2:], p, 0)
+        res = ca.vertcat(ode[L.film], ode[L.velocity], alg)
+        model._cache[key] = ca.Function("steady", [u, w, p], [res, ca.jacobian(res, u)])
+    return model._cache[key]
+
+
+def _ocvirk_guess(model, omega, load):
+    """Short-bearing eccentricity and attitude for a first guess (clipped to ε ≤ 0.95)."""
+    c, R, B = model.clearance, model.radius, model.grid.width
+    U = omega * R
+
+    def w_of(e):
+        return model.viscosity * U * B**3 / (4 * c**2) * e / (1 - e**2) ** 2 * np.sqrt(
+            np.pi**2 * (1 - e**2) + 16 * e**2)
+
+    if U <= 0 or w_of(0.95) < load:
+        eps = 0.95
+    else:
+        eps = brentq(lambda e: w_of(e) - load, 1e-6, 0.95)
+    psi = np.arctan2(np.pi * np.sqrt(1 - eps**2), 4 * eps)
+    return eps, psi
+
+
+def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
+    """Newton on the steady discretised equations; returns (x, z, iterations)."""
+    L, g = model.layout, model.grid
+    F = _steady_function(model)
+    lx, ly = (model.load_ref, 0.0) if load is None else load
+    wmag = float(np.hypot(lx, ly))
+    load_dir = np.arctan2(ly, lx)
+    w = omega / model.speed_ref
+    nz = N_RING * g.circumferential
+    c = model.clearance
+    wear = np.zeros(g.n_cells) if wear_depth is None else np.asarray(wear_depth, float).ravel()
+
+    def full_film_guess(eps, psi):
+        q = eps * np.array([np.cos(psi + load_dir), np.sin(psi + load_dir)])
+        h = c * (1 - q[0] * np.cos(g.cell_theta) - q[1] * np.sin(g.cell_theta)) + wear
+        hT = h if model.smooth else np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
+        return np.concatenate([hT[g.free_cells] / c, q, np.zeros(nz)])
+
+    def attempt(frac, u0):
+        pv = model.parameters(load=(frac * lx, frac * ly), wear_depth=wear)
+
+        def fun(u):
+            r, J = F(u, w, pv)
+            return np.asarray(r).ravel(), J.sparse()
+
+        def limit(u, du):  # keep the shaft from jumping through the shell in one step
+            dq = np.abs(du[L.n_film:L.n_film + 2]).max()
+            return 1.0 if dq < 0.1 else 0.1 / dq
+
+        return newton(fun, u0, tol=1e-9, max_iter=60, step_limit=limit)
+
+    if guess is not None:
+        try:
+            sol = attempt(1.0, guess)
+            return sol.u, sol.iterations
+        except NewtonError:
+            pass
+    eps, psi = _ocvirk_guess(model, omega, wmag)
+    try:
+        sol = attempt(1.0, full_film_guess(eps, psi))
+        return sol.u, sol.iterations
+    except NewtonError:
+        pass
+    # homotopy in the load
+    frac, step = 0.05, 0.05
+    e0, p0 = _ocvirk_guess(model, omega, frac * wmag)
+    u = attempt(frac, full_film_guess(e0, p0)).u
+    total = 0
+    while frac < 1.0:
+        nxt = min(1.0, frac + step)
+        try:
+            sol = attempt(nxt, u)
+        except NewtonError as err:
+            step *= 0.5
+            if step < 1e-4:
+                raise EquilibriumError(
+                    f"steady state at {omega * 30 / np.pi:.6g} rpm, load {wmag:.6g} N not found: "
+                    f"load homotopy stalled at {frac * wmag:.6g} N ({err})") from None
+            continue
+        u, frac, total = sol.u, nxt, total + sol.iterations
+        step = min(0.5, step * 2)
+    return u, total
+
+
+def steady_state(problem, speed_rpm, load_N=None, grid=None, model=None):
+    """Equilibrium of the shaft at a constant speed [rpm] and load [N] (default: the problem's).
+
+    Returns a :class:`jbopt.results.SteadyState`.
+    """
+    from jbopt.model import BearingModel
+    from jbopt.results import SteadyState
+
+    speed_rpm = float(speed_rpm)
+    if not np.isfinite(speed_rpm) or speed_rpm <= 0:
+        raise ValueError(f"speed_rpm = {speed_rpm!r}: must be a positive speed in rpm")
+    if load_N is not None:
+        load_N = float(load_N)
+        if not np.isfinite(load_N) or load_N <= 0:
+            raise ValueError(f"load_N = {load_N!r}: must be a positive load in N")
+    t0 = time.process_time()
+    if model is None:
+        model = BearingModel(problem, grid)
+    omega = speed_rpm * np.pi / 30
+    load = None if load_N is None else (load_N, 0.0)
+    u, iters = solve_steady(model, omega, load)
+    L = model.layout
+    x = np.concatenate([u[:L.n_film + 2], [0, 0, omega / model.speed_ref, 0, 0]])
+    z = u[L.n_film + 2:]
+    return SteadyState.from_state(model, x, z, model.parameters(load=load), omega,
+                                  newton_iterations=iters, cpu_time=time.process_time() - t0)
