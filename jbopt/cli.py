@@ -1,0 +1,281 @@
+"""The ``jbopt`` command (also ``python -m jbopt``). See docs/cli.md.
+
+    jbopt simulate PROBLEM [--grid 64x16] [--out DIR] [--no-plots] [--quiet]
+    jbopt steady PROBLEM --speed 3000rpm [--load 5kN] [--grid 64x16] [--json]
+    jbopt --version
+
+Exit codes: 0 success; 1 the computation failed (IDAS, Newton), after saving what there is;
+2 bad input (flags, problem file), reported in one line before any expensive work;
+130 interrupted.
+
+Subcommands are registered in :data:`COMMANDS` (name → function adding its subparser); a
+subparser's ``run(args) -> int`` does the work. Flags are checked by argparse ``type=`` functions,
+so that a bad value is reported as ``jbopt steady: error: argument --speed: ...`` naming the flag,
+the value and what is accepted, before any problem file is read.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class _UsageError(Exception):
+    """Raised instead of argparse's SystemExit so that main() returns the exit code."""
+
+    def __init__(self, code: int):
+        super().__init__(code)
+        self.code = code
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line and do not exit the interpreter."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        print(f"{self.prog}: error: {message} (see '{self.prog} --help')", file=sys.stderr)
+        raise _UsageError(EXIT_USAGE)
+
+    def exit(self, status=0, message=None):
+        if message:
+            print(message, file=sys.stderr, end="" if message.endswith("\n") else "\n")
+        raise _UsageError(status)
+
+
+def version() -> str:
+    try:
+        from importlib.metadata import PackageNotFoundError, version as _v
+
+        return _v("jbopt")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
+
+
+# ----------------------------------------------------------------------------------------------
+# flag types (cheap checks, before any work)
+# ----------------------------------------------------------------------------------------------
+def grid_type(text: str) -> tuple[int, int]:
+    """``--grid 64x16`` → (64, 16)."""
+    from jbopt.grid import parse_grid
+
+    try:
+        return parse_grid(text)
+    except ValueError as err:
+        why = str(err)
+        prefix = f"grid = {text!r}: "
+        why = why[len(prefix):] if why.startswith(prefix) else why
+        if "e.g." not in why:
+            why += " (CIRCUMFERENTIALxAXIAL cells, e.g. 64x16)"
+        raise argparse.ArgumentTypeError(f"{text!r}: {why}") from None
+
+
+def _quantity_type(dimension: str, flag: str, positive: bool = True):
+    def parse(text: str) -> float:
+        from jbopt.units import QuantityError, parse_quantity
+
+        try:
+            value = parse_quantity(text, dimension, flag)
+        except QuantityError as err:
+            raise argparse.ArgumentTypeError(f"{text!r}: {err.accepted}") from None
+        if positive and not value > 0:
+            from jbopt.units import DIMENSIONS
+
+            d = DIMENSIONS[dimension]
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: must be positive; needs {d.noun} with a unit, e.g. {d.example}")
+        return value
+
+    parse.__name__ = dimension  # argparse names the type in some messages
+    return parse
+
+
+def _load_problem(path: str, prog: str):
+    """The problem, or None after a one-line message (missing file, bad key, bad value)."""
+    from jbopt.problem import ProblemError, load_problem
+
+    try:
+        return load_problem(path)
+    except ProblemError as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+    except OSError as err:
+        print(f"{prog}: error: cannot read problem file {path!r}: {err.strerror or err}",
+              file=sys.stderr)
+    return None
+
+
+def _with_grid(problem, grid):
+    return problem if grid is None else problem.with_grid(*grid)
+
+
+def _say(quiet: bool, *lines):
+    if not quiet:
+        for line in lines:
+            print(line)
+
+
+# ----------------------------------------------------------------------------------------------
+# simulate
+# ----------------------------------------------------------------------------------------------
+def _add_simulate(sub):
+    p = sub.add_parser(
+        "simulate", help="integrate one start-stop cycle and write its results and plots",
+        description="Integrate the start-stop cycle of a problem file with IDAS; print its "
+                    "summary and write summary.json, timeseries.csv, fields.npz, problem.toml "
+                    "and PNG plots (docs/cli.md).")
+    p.add_argument("problem", metavar="PROBLEM", help="problem file (TOML, docs/problem-format.md)")
+    p.add_argument("--grid", type=grid_type, metavar="NCxNA",
+                   help="film grid, circumferential x axial cells (default: the problem's [grid])")
+    p.add_argument("--out", metavar="DIR", type=Path,
+                   help="output directory (default: results/<problem name>)")
+    p.add_argument("--no-plots", action="store_true", help="write the data files only")
+    p.add_argument("--quiet", action="store_true",
+                   help="no header and no progress bar (the summary is still printed)")
+    p.set_defaults(run=run_simulate)
+
+
+def _write(result, out, problem, plots, prog) -> list[str]:
+    from jbopt.io import save_cycle
+
+    names = [p.name for p in save_cycle(result, out, problem).values()]
+    if plots:
+        from jbopt.plots import save_cycle_plots
+
+        names += [p.name for p in save_cycle_plots(result, out).values()]
+    return names
+
+
+def run_simulate(args, prog="jbopt simulate") -> int:
+    problem = _load_problem(args.problem, prog)
+    if problem is None:
+        return EXIT_USAGE
+    problem = _with_grid(problem, args.grid)
+    out = args.out if args.out is not None else Path("results") / problem.name
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f"{prog}: error: --out {str(out)!r}: cannot create the output directory "
+              f"({err.strerror or err})", file=sys.stderr)
+        return EXIT_USAGE
+
+    from jbopt.cycle import CycleError, simulate_cycle
+    from jbopt.model import BearingModel
+    from jbopt.steady import EquilibriumError
+
+    g, cyc = problem.grid, problem.cycle
+    _say(args.quiet,
+         f"jbopt {version()}: start-stop cycle of '{problem.name}' ({args.problem})",
+         f"  cycle: 0 -> {cyc.top_speed_rpm:.6g} rpm in {cyc.ramp_up:.4g} s, hold {cyc.hold:.4g} s,"
+         f" down in {cyc.ramp_down:.4g} s, rest {cyc.rest:.4g} s; load {problem.shaft.load:.6g} N",
+         f"  grid:  {g.circumferential} x {g.axial} cells"
+         f"{' (--grid)' if args.grid else ' (problem file)'}")
+    t0 = time.perf_counter()
+    model = BearingModel(problem)
+    _say(args.quiet, f"  model built in {time.perf_counter() - t0:.2f} s: "
+         + str(model).splitlines()[-1].strip())
+    sys.stdout.flush()
+    code = EXIT_OK
+    try:
+        result = simulate_cycle(problem, model=model, progress=not args.quiet)
+    except CycleError as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        result, code = err.partial, EXIT_FAILED
+    except EquilibriumError as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return EXIT_FAILED
+    if result is None:
+        return code
+    print(result)
+    names = _write(result, out, problem, not args.no_plots, prog)
+    what = "partial result" if code else "results"
+    print(f"{what} written to {out}: {', '.join(names)}")
+    return code
+
+
+# ----------------------------------------------------------------------------------------------
+# steady
+# ----------------------------------------------------------------------------------------------
+def _add_steady(sub):
+    p = sub.add_parser(
+        "steady", help="steady equilibrium at a constant speed and load",
+        description="Solve for the shaft equilibrium at constant speed and load (Newton on the "
+                    "same discretised equations the cycle integrates).")
+    p.add_argument("problem", metavar="PROBLEM", help="problem file (TOML, docs/problem-format.md)")
+    p.add_argument("--speed", required=True, type=_quantity_type("angular_speed", "--speed"),
+                   metavar="SPEED", help='shaft speed with a unit, e.g. 3000rpm or "314 rad/s"')
+    p.add_argument("--load", type=_quantity_type("force", "--load"), metavar="LOAD",
+                   help="load with a unit, e.g. 5kN (default: the problem's shaft.load)")
+    p.add_argument("--grid", type=grid_type, metavar="NCxNA",
+                   help="film grid, circumferential x axial cells (default: the problem's [grid])")
+    p.add_argument("--json", action="store_true",
+                   help="print the scalars as JSON (SI units, NaN as null) instead of text")
+    p.set_defaults(run=run_steady)
+
+
+def run_steady(args, prog="jbopt steady") -> int:
+    import math
+
+    problem = _load_problem(args.problem, prog)
+    if problem is None:
+        return EXIT_USAGE
+    problem = _with_grid(problem, args.grid)
+    from jbopt.newton import NewtonError
+    from jbopt.steady import EquilibriumError, steady_state
+
+    rpm = args.speed * 30 / math.pi
+    try:
+        state = steady_state(problem, rpm, args.load)
+    except (EquilibriumError, NewtonError) as err:
+        print(f"{prog}: error: no equilibrium at {rpm:.6g} rpm: {err}", file=sys.stderr)
+        return EXIT_FAILED
+    if args.json:
+        from jbopt.io import steady_json
+
+        sys.stdout.write(steady_json(state))
+    else:
+        g = problem.grid
+        print(f"'{problem.name}' on a {g.circumferential} x {g.axial} grid")
+        print(state)
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+# registry
+# ----------------------------------------------------------------------------------------------
+#: subcommand name → function(subparsers) adding it. Later issues register `wear` (repeated
+#: cycles on a wearing shell) and `optimise` (optimal start-up ramps) here; until their
+#: implementations exist they are deliberately absent, not stubbed.
+COMMANDS = {
+    "simulate": _add_simulate,
+    "steady": _add_steady,
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="jbopt",
+        description="Start-stop cycles of lubricated journal bearings: mixed lubrication, "
+                    "Greenwood-Tripp contact, Archard wear (docs/cli.md).")
+    parser.add_argument("--version", action="version", version=f"jbopt {version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for add in COMMANDS.values():
+        add(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of ``jbopt`` and ``python -m jbopt``; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as err:
+        return err.code
+    if getattr(args, "run", None) is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        return args.run(args, prog=f"jbopt {args.command}")
+    except KeyboardInterrupt:
+        print(f"jbopt {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED

@@ -1,0 +1,238 @@
+"""The `jbopt` command in-process: simulate (one small cycle, shared), steady, bad input."""
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from jbopt.cli import main
+from jbopt.io import load_cycle_summary, load_fields, load_timeseries
+from jbopt.problem import load_problem
+from jbopt.results import CycleResult
+
+ROOT = Path(__file__).resolve().parents[2]
+TESTRIG = str(ROOT / "problems" / "testrig.toml")
+GRID = "16x4"
+
+SUMMARY_KEYS = ("breakaway_torque", "lift_off_speed", "touch_down_speed", "wear_volume_start_up",
+                "wear_volume_stopping", "peak_asperity_pressure", "friction_energy", "cpu_time",
+                "idas")
+STEADY_KEYS = ("eccentricity_ratio", "attitude_angle_deg", "min_film_thickness",
+               "max_film_pressure", "friction_torque", "friction_coefficient", "side_flow",
+               "asperity_load_share")
+PLOTS = ("friction", "film", "locus", "pressure_maps", "wear")
+
+
+def _run(argv):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return SimpleNamespace(code=code, out=out.getvalue(), err=err.getvalue())
+
+
+def _strict_json(text):
+    def reject(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    return json.loads(text, parse_constant=reject)
+
+
+@pytest.fixture(scope="module")
+def cycle(tmp_path_factory):
+    """ONE small cycle through the CLI, shared by every test of this module."""
+    out = tmp_path_factory.mktemp("cycle") / "testrig"
+    run = _run(["simulate", TESTRIG, "--grid", GRID, "--out", str(out), "--quiet"])
+    run.dir = out
+    return run
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Fail loudly if a bad-input test would build a model or integrate."""
+    import jbopt.cycle
+    import jbopt.model
+
+    def boom(*a, **k):
+        raise AssertionError("expensive work started despite bad input")
+
+    monkeypatch.setattr(jbopt.model, "BearingModel", boom)
+    monkeypatch.setattr(jbopt.cycle, "simulate_cycle", boom)
+
+
+# -- simulate ----------------------------------------------------------------------------------
+def test_simulate_succeeds_and_prints_summary(cycle):
+    assert cycle.code == 0, cycle.err
+    assert "breakaway torque" in cycle.out and "lift-off speed" in cycle.out
+    assert str(cycle.dir) in cycle.out
+    assert cycle.err == ""  # --quiet: no progress bar
+
+
+def test_simulate_writes_all_files(cycle):
+    for name in ("summary.json", "timeseries.csv", "fields.npz", "problem.toml",
+                 *(f"{p}.png" for p in PLOTS)):
+        path = cycle.dir / name
+        assert path.is_file() and path.stat().st_size > 0, name
+    for p in PLOTS:
+        assert (cycle.dir / f"{p}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_summary_json(cycle):
+    d = _strict_json((cycle.dir / "summary.json").read_text())
+    for key in SUMMARY_KEYS:
+        assert key in d, key
+    assert d["problem"] == "testrig"
+    assert d["grid"] == [16, 4]
+    assert d["complete"] is True
+    assert d["breakaway_torque"] > 0 and d["friction_energy"] > 0
+    assert isinstance(d["idas"], dict) and d["idas"]["n_steps"] > 0
+    s = load_cycle_summary(cycle.dir)
+    assert all(isinstance(s[k], float) for k in SUMMARY_KEYS if k != "idas")
+
+
+def test_timeseries_csv(cycle):
+    header = (cycle.dir / "timeseries.csv").read_text().splitlines()[0].split(",")
+    names = [h.partition(" [")[0] for h in header]
+    assert names == [*CycleResult.TIME_SERIES, "phase"]
+    assert header[0] == "t [s]" and header[1] == "speed_rpm [rpm]"
+    assert "min_film_thickness [m]" in header
+    ts = load_timeseries(cycle.dir)
+    summary = load_cycle_summary(cycle.dir)
+    n = summary["samples"]
+    assert all(len(v) == n for v in ts.values())
+    assert ts["t"][0] == 0.0 and ts["t"][-1] == pytest.approx(summary["duration"])
+    assert np.all(np.diff(ts["t"]) > 0)
+    assert set(ts["phase"]) == {"start-up", "stopping"}
+    assert ts["friction_energy"][-1] == pytest.approx(summary["friction_energy"], rel=1e-12)
+
+
+def test_fields_npz(cycle):
+    f = load_fields(cycle.dir)
+    assert f["theta"].shape == (16,) and f["y"].shape == (4,)
+    assert f["wear_depth"].shape == (16, 4)
+    names = list(f["instants"])
+    assert {"rest", "top_speed"} <= set(names)
+    assert len(f["instant_times"]) == len(names)
+    for name in names:
+        for key in ("film_pressure", "fill_ratio", "asperity_pressure", "film_thickness"):
+            assert f[f"{name}/{key}"].shape == (16, 4)
+    assert f["rest/asperity_pressure"].max() > 0  # the shaft sits on its asperities
+
+
+def test_problem_toml_reproduces_the_run(cycle):
+    p = load_problem(cycle.dir / "problem.toml")
+    assert p.name == "testrig"
+    assert (p.grid.circumferential, p.grid.axial) == (16, 4)
+
+
+def test_simulate_failure_saves_partial(tmp_path, monkeypatch):
+    """A CycleError: message on stderr, exit 1, the partial result still written."""
+    import jbopt.cycle
+
+    real, calls = jbopt.cycle.segment_integrator, []
+
+    def failing(model, n_out):
+        F = real(model, n_out)
+
+        def call(**kw):
+            calls.append(1)
+            if len(calls) > 1:
+                raise RuntimeError("Error in Function::call for 'segment' [IdasInterface]: "
+                                   "IDA_CONV_FAIL (injected by the test)")
+            return F(**kw)
+
+        call.stats = F.stats
+        return call
+
+    monkeypatch.setattr(jbopt.cycle, "segment_integrator", failing)
+    out = tmp_path / "partial"
+    run = _run(["simulate", TESTRIG, "--grid", GRID, "--out", str(out), "--quiet"])
+    assert run.code == 1
+    assert "IDAS failed" in run.err and "Traceback" not in run.err
+    assert "INCOMPLETE" in run.out
+    d = _strict_json((out / "summary.json").read_text())
+    assert d["complete"] is False
+    ts = load_timeseries(out)
+    assert 1 < len(ts["t"]) == d["samples"]
+    for p in PLOTS:
+        assert (out / f"{p}.png").is_file()
+
+
+# -- steady ------------------------------------------------------------------------------------
+def test_steady_json():
+    run = _run(["steady", TESTRIG, "--speed", "3000rpm", "--load", "2 kN", "--grid", GRID,
+                "--json"])
+    assert run.code == 0, run.err
+    d = _strict_json(run.out)
+    for key in STEADY_KEYS:
+        assert isinstance(d[key], float), key
+    assert d["speed_rpm"] == pytest.approx(3000)
+    assert d["load"] == pytest.approx(2000)
+    assert 0 < d["eccentricity_ratio"] < 1
+    assert not any(isinstance(v, list) for v in d.values())  # scalars only
+
+
+def test_steady_text():
+    run = _run(["steady", TESTRIG, "--speed", f"{2000 * math.pi / 30!r} rad/s", "--grid", GRID])
+    assert run.code == 0, run.err
+    assert "steady state at 2000 rpm" in run.out
+    assert "eccentricity ratio" in run.out
+
+
+# -- bad input ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, words", [
+    (["simulate", TESTRIG, "--grid", "64-16"], ["--grid", "64-16", "64x16"]),
+    (["simulate", TESTRIG, "--grid", "4x4"], ["--grid", "4x4", "[8, 4096]"]),
+    (["steady", TESTRIG, "--speed", "3000 kg"], ["--speed", "3000 kg", "angular speed", "rpm"]),
+    (["steady", TESTRIG, "--speed", "50 Hz"], ["--speed", "50 Hz", "rpm"]),
+    (["steady", TESTRIG, "--speed", "0 rpm"], ["--speed", "0 rpm", "positive"]),
+    (["steady", TESTRIG, "--speed", "3000rpm", "--load", "5 kN*m"], ["--load", "5 kN*m",
+                                                                   "force"]),
+    (["steady", TESTRIG], ["--speed"]),
+    (["simulate"], ["PROBLEM"]),
+    (["simulate", "no/such/problem.toml"], ["no/such/problem.toml", "No such file"]),
+    (["frobnicate"], ["frobnicate"]),
+])
+def test_bad_input_is_one_line_and_exit_2(argv, words, no_work):
+    run = _run(argv)
+    assert run.code == 2
+    lines = run.err.strip().splitlines()
+    assert len(lines) == 1, run.err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert "Traceback" not in run.err
+
+
+def test_problem_with_typo_key(tmp_path, no_work):
+    text = Path(TESTRIG).read_text().replace("polar_inertia", "polar_inertai")
+    bad = tmp_path / "typo.toml"
+    bad.write_text(text)
+    run = _run(["simulate", str(bad), "--out", str(tmp_path / "out")])
+    assert run.code == 2
+    assert "polar_inertai" in run.err and "typo.toml" in run.err
+    assert "Traceback" not in run.err
+    assert not (tmp_path / "out").exists()
+
+
+def test_no_command_prints_help():
+    run = _run([])
+    assert run.code == 2 and "simulate" in run.err
+
+
+def test_version_in_process():
+    run = _run(["--version"])
+    assert run.code == 0 and run.out.startswith("jbopt ")
+
+
+def test_python_m_jbopt_version():
+    r = subprocess.run([sys.executable, "-m", "jbopt", "--version"], capture_output=True,
+                       text=True, timeout=120, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("jbopt ")
