@@ -134,12 +134,14 @@ class Layout:
 class BearingModel:
     """The discretised bearing: DAE dict, state layout, output functions (built once)."""
 
-    def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX):
+    def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX, sum_groups=1):
         self._sx = symbolic
+        self.sum_groups = sum_groups
         self.problem = problem
         self.grid = FilmGrid.from_problem(problem, grid)
         g = self.grid
-        self.layout = Layout(n_film=len(g.free_cells), n_cells=g.n_cells)
+        self.state_cells = g.free_cells  # flat cell index of each film state, in state order
+        self.layout = Layout(n_film=len(self.state_cells), n_cells=g.n_cells)
         b, lub, sh = problem.bearing, problem.lubricant, problem.shaft
         self.clearance = b.radial_clearance
         self.radius = g.radius
@@ -148,7 +150,8 @@ class BearingModel:
         self.viscosity = lub.dynamic_viscosity()
         self.bulk_modulus = lub.bulk_modulus
         self.cavitation_width = problem.solver.cavitation_width
-        self.friction_speed = getattr(problem.solver, "friction_regularisation_speed", 1e-3)
+        self.friction_speed = problem.solver.friction_regularisation_speed
+        self.cavitation_shear = getattr(problem.solver, "cavitation_shear", "wetted")
         shell, shaft = problem.surfaces.shell, problem.surfaces.shaft
         self.pair = pc.SurfacePair(
             sigma_shaft=shaft.rms_roughness,
@@ -168,7 +171,7 @@ class BearingModel:
         g, L = self.grid, self.layout
         c, R = self.clearance, self.radius
         x = self._sx.sym("x", L.n_x)
-        z = self._sx.sym("z", N_RING * g.circumferential)
+        z = self._sx.sym("z", N_RING * self.sum_groups)
         p = self._sx.sym("p", L.n_p)
         tau = self._sx.sym("tau")
         self._sym = dict(x=x, z=z, p=p, t=tau)
@@ -235,7 +238,11 @@ class BearingModel:
             fields["ring_torque"] / (W * R),
             fields["ring_supply"] / Q, fields["ring_leakage"] / Q,
         )  # N_RING x Nc
-        zr = ca.reshape(z, N_RING, nc)
+        ng = self.sum_groups
+        if ng != nc:  # partial sums over groups of consecutive rings
+            edges = np.linspace(0, nc, ng + 1).round().astype(int)
+            ring = ca.horzcat(*[ca.sum2(ring[:, a:b]) for a, b in zip(edges[:-1], edges[1:])])
+        zr = ca.reshape(z, N_RING, ng)
         prev = ca.horzcat(ca.DM.zeros(N_RING, 1), zr[:, :-1])
         tot = zr[:, -1]
         return ca.vec(zr - prev - ring), tot[:2] * W, tot[2] * W * R, tot[3] * Q, tot[4] * Q
@@ -253,7 +260,7 @@ class BearingModel:
         beta, wth = self.bulk_modulus, self.cavitation_width
         eta = self.viscosity
         nc, na, n = g.circumferential, g.axial, g.n_cells
-        free, sup = g.free_cells, g.supply_cells
+        free, sup = self.state_cells, g.supply_cells
         th = g.cell_theta
         cos_t, sin_t = ca.DM(np.cos(th)), ca.DM(np.sin(th))
         h = c - c * q[0] * cos_t - c * q[1] * sin_t + wear
@@ -274,7 +281,8 @@ class BearingModel:
             phx = pc.pressure_flow_factor_x(H, pair)
             phy = pc.pressure_flow_factor_y(H, pair)
             phs = pc.shear_flow_factor(H, pair)
-            couette = pc.shear_stress_factor_f_over_H(H) / sigma - pc.shear_stress_factor_fs(H, pair) / hT
+            couette = (pc.shear_stress_factor_f_over_H(H)
+                       - pc.shear_stress_factor_fs_over_H(H, pair)) / sigma
             phfp = pc.shear_stress_factor_fp(H, pair)
             con = self.problem.contact
             pa = gt.asperity_pressure(h, sigma, con.elastic_factor, con.composite_modulus)
@@ -332,7 +340,10 @@ class BearingModel:
         Fh = -area * ca.vertcat(ca.dot(pres, cos_t), ca.dot(pres, sin_t))
         Fa = -area * ca.vertcat(ca.dot(pa, cos_t), ca.dot(pa, sin_t))
         # friction on the shaft surface (supply cells excluded: recessed, no shear)
-        wet = 1 - wth * _softplus((1 - fill) / wth)  # smooth min(Θ, 1)
+        if self.cavitation_shear == "wetted":
+            wet = 1 - wth * _softplus((1 - fill) / wth)  # smooth min(Θ, 1)
+        else:  # "full": shear over the whole gap, as Raimondi-Boyd and Petroff assume
+            wet = 1
         dpdx = (pres[east] - pres[west]) / (2 * dx)
         tau_h = eta * U * couette * wet + phfp * 0.5 * hT * dpdx
         mu = self.problem.contact.boundary_friction
@@ -399,7 +410,7 @@ class BearingModel:
             f"BearingModel '{self.problem.name}' ({kind})\n"
             f"  {self.grid}\n"
             f"  DAE: {L.n_x} differential states ({L.n_film} film cells + shaft e, ė, ω), "
-            f"{N_RING * self.grid.circumferential} algebraic (ring partial sums of forces, torque, oil flows), {L.n_p} parameters, {L.n_q} quadratures"
+            f"{N_RING * self.sum_groups} algebraic (ring partial sums of forces, torque, oil flows), {L.n_p} parameters, {L.n_q} quadratures"
         )
 
     __repr__ = __str__

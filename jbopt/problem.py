@@ -439,12 +439,17 @@ class Grid:
 class Solver:
     """Numerical settings. ``rtol``, ``atol``: IDAS tolerances; ``cavitation_width``: smoothing
     width of the cavitation switch on the fill ratio [-]; ``friction_regularisation_speed``: surface
-    speed [m/s] over which the sign of the sliding speed in the asperity friction is smoothed."""
+    speed [m/s] over which the sign of the sliding speed in the asperity friction is smoothed;
+    ``cavitation_shear``: "wetted" (default, only the oil-wetted fraction Θ of a cavitated cell
+    shears) or "full" (the whole gap shears, as Raimondi–Boyd and Petroff assume);
+    ``linear_solver``: the sparse LU inside IDAS, "csparse" or "mumps"."""
 
     rtol: float = 1e-6
     atol: float = 1e-9
     cavitation_width: float = 1e-4
     friction_regularisation_speed: float = 1e-3
+    cavitation_shear: str = "wetted"
+    linear_solver: str = "csparse"
     _section: ClassVar[str] = "solver"
 
     def __post_init__(self):
@@ -454,6 +459,13 @@ class Solver:
         _number(self, "cavitation_width", "a smoothing width of the fill ratio", "", lo=0.0,
                 hi=1.0, lo_open=True, hi_open=True)
         _positive(self, "friction_regularisation_speed", "speed", "m/s")
+        if self.cavitation_shear not in ("wetted", "full"):
+            raise ProblemError("solver.cavitation_shear", self.cavitation_shear,
+                               'must be "wetted" (shear on the oil-wetted fraction of a '
+                               'cavitated cell) or "full" (shear over the whole gap)')
+        if self.linear_solver not in ("csparse", "mumps"):
+            raise ProblemError("solver.linear_solver", self.linear_solver,
+                               'must be "csparse" or "mumps"')
 
 
 @dataclass(frozen=True)
@@ -558,6 +570,7 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
         _Key("rtol", "dimensionless", 1e-6), _Key("atol", "dimensionless", 1e-9),
         _Key("cavitation_width", "dimensionless", 1e-4),
         _Key("friction_regularisation_speed", "speed", 1e-3),
+        _Key("cavitation_shear", "str", "wetted"), _Key("linear_solver", "str", "csparse"),
     ),
 }
 _VISCOSITY_LAWS = ("constant", "vogel")

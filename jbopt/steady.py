@@ -68,7 +68,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
     P = model.load_ref / (2 * model.radius * g.width)  # specific load, pressure scale
     key = ("rest",)
     if key not in model._cache:
-        nf, nz = L.n_film, N_RING * g.circumferential
+        nf, nz = L.n_film, N_RING * model.sum_groups
         u = ca.MX.sym("u", nf + 2 + nz)
         p = ca.MX.sym("p", L.n_p)
         wsym = p[L.wear_depth]
@@ -80,7 +80,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
         model._cache[key] = ca.Function("rest", [u, p], [res, ca.jacobian(res, u)])
     F = model._cache[key]
     qx = _shaft_guess_on_asperities(model, wear)
-    nz = N_RING * g.circumferential
+    nz = N_RING * model.sum_groups
     u0 = np.concatenate([np.full(L.n_film, 0.0), [qx, 0.0], np.zeros(nz)])
 
     def fun(u):
@@ -98,7 +98,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
     hT = np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
     theta = fill_from_pressure(p_free, model.bulk_modulus, model.cavitation_width)
     x0 = np.zeros(L.n_x)
-    x0[L.film] = theta * hT[g.free_cells] / model.clearance
+    x0[L.film] = theta * hT[model.state_cells] / model.clearance
     x0[L.eccentricity] = q
     z0 = u[L.n_film + 2:]
     return x0, z0
@@ -108,7 +108,7 @@ def _steady_function(model):
     key = ("steady",)
     if key not in model._cache:
         L, g = model.layout, model.grid
-        nf, nz = L.n_film, N_RING * g.circumferential
+        nf, nz = L.n_film, N_RING * model.sum_groups
         u = ca.MX.sym("u", nf + 2 + nz)
         w = ca.MX.sym("w")
         p = ca.MX.sym("p", L.n_p)
@@ -144,15 +144,31 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
     wmag = float(np.hypot(lx, ly))
     load_dir = np.arctan2(ly, lx)
     w = omega / model.speed_ref
-    nz = N_RING * g.circumferential
+    nz = N_RING * model.sum_groups
     c = model.clearance
     wear = np.zeros(g.n_cells) if wear_depth is None else np.asarray(wear_depth, float).ravel()
 
-    def full_film_guess(eps, psi):
+    def film_guess(eps, psi):
+        """Half-Sommerfeld short-bearing pressure in the wedge, and in the divergent zone the
+        fill ratio that carries the rupture flow on (Θ·h = h_rupture): close to the answer, so
+        Newton starts inside its basin."""
         q = eps * np.array([np.cos(psi + load_dir), np.sin(psi + load_dir)])
-        h = c * (1 - q[0] * np.cos(g.cell_theta) - q[1] * np.sin(g.cell_theta)) + wear
+        th = g.cell_theta
+        h = c * (1 - q[0] * np.cos(th) - q[1] * np.sin(th)) + wear
         hT = h if model.smooth else np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
-        return np.concatenate([hT[g.free_cells] / c, q, np.zeros(nz)])
+        ang = psi + load_dir  # angle of the minimum film
+        dhdx = c * eps * np.sin(th - ang) / model.radius
+        y = np.tile(g.y, g.circumferential)
+        U = omega * model.radius
+        p = 3 * model.viscosity * U / np.maximum(hT, 1e-3 * c) ** 3 * dhdx * (y**2 - 0.25 * g.width**2)
+        p = np.maximum(p, 0.0)
+        fill = 1 + p / model.bulk_modulus
+        # divergent zone: after the minimum film the oil that passed it travels on in streaks
+        hmin = hT.reshape(g.circumferential, g.axial).min(axis=0)
+        diverging = (np.sin(th - ang) > 0) & (p == 0)
+        fill = np.where(diverging, np.minimum(1.0, np.tile(hmin, g.circumferential) / hT), fill)
+        s0 = fill * hT / c
+        return np.concatenate([s0[model.state_cells], q, np.zeros(nz)])
 
     def attempt(frac, u0):
         pv = model.parameters(load=(frac * lx, frac * ly), wear_depth=wear)
@@ -175,14 +191,14 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
             pass
     eps, psi = _ocvirk_guess(model, omega, wmag)
     try:
-        sol = attempt(1.0, full_film_guess(eps, psi))
+        sol = attempt(1.0, film_guess(eps, psi))
         return sol.u, sol.iterations
     except NewtonError:
         pass
     # homotopy in the load
     frac, step = 0.05, 0.05
     e0, p0 = _ocvirk_guess(model, omega, frac * wmag)
-    u = attempt(frac, full_film_guess(e0, p0)).u
+    u = attempt(frac, film_guess(e0, p0)).u
     total = 0
     while frac < 1.0:
         nxt = min(1.0, frac + step)
