@@ -69,6 +69,12 @@ QUADRATURES = (
 )
 
 
+def _mask(flags) -> ca.DM:
+    """A 0/1 column with structural zeros: a product with it drops the masked dependencies from
+    the sparsity pattern (a dense DM of numerical zeros would keep them in the Jacobian)."""
+    return ca.sparsify(ca.DM(np.asarray(flags, float)))
+
+
 def _softplus(x):
     return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
 
@@ -247,6 +253,16 @@ class BearingModel:
         tot = zr[:, -1]
         return ca.vec(zr - prev - ring), tot[:2] * W, tot[2] * W * R, tot[3] * Q, tot[4] * Q
 
+    def expected_gap(self, q, wear):
+        """h_T of every cell for the shaft at q = e/c (numbers or CasADi symbols)."""
+        th = self.grid.cell_theta
+        c = self.clearance
+        if isinstance(q, (ca.MX, ca.SX)):
+            h = c - c * q[0] * ca.DM(np.cos(th)) - c * q[1] * ca.DM(np.sin(th)) + wear
+        else:
+            h = c - c * q[0] * np.cos(th) - c * q[1] * np.sin(th) + np.asarray(wear).ravel()
+        return h if self.smooth else pc.expected_gap(h, self.pair.sigma)
+
     # ------------------------------------------------------------------------------------------
     def film_fields(self, s_free, q, omega, wear, pressure_free=None):
         """Film, contact and friction fields as CasADi expressions of the state (all SI).
@@ -308,7 +324,7 @@ class BearingModel:
         west = (((i - 1) % nc) * na + j).tolist()
         north = np.minimum(j + 1, na - 1) + i * na
         south = np.maximum(j - 1, 0) + i * na
-        top, bottom = ca.DM((j == na - 1).astype(float)), ca.DM((j == 0).astype(float))
+        top, bottom = _mask(j == na - 1), _mask(j == 0)
         dx, dy = g.dx, g.dy
         Gx = phx * hT**3 / (12 * eta)
         Gy = phy * hT**3 / (12 * eta)
@@ -322,20 +338,26 @@ class BearingModel:
         Gy_f = 0.5 * (Gy + Gy[north.tolist()])
         qn_inner = -Gy_f * (pres[north.tolist()] - pres) / dy
         qn_edge = Gy * pres / (0.5 * dy)
-        qn = (1 - top) * qn_inner + top * qn_edge
+        qn = _mask(j < na - 1) * qn_inner + top * qn_edge
         qs_edge = -Gy * pres / (0.5 * dy)
-        qs = (1 - bottom) * qn[south.tolist()] + bottom * qs_edge
+        qs = _mask(j > 0) * qn[south.tolist()] + bottom * qs_edge
         div = (qx - qx[west]) / dx + (qn - qs) / dy
         dm_dt = -div[free.tolist()]
         area = g.cell_area
         leak_cell = (top * qn_edge - bottom * qs_edge) * dx  # m³/s leaving at the edges
         side_flow = ca.sum1(leak_cell)
         leakage_flow = ca.sum1(leak_cell[free.tolist()])
-        # supply flow = what the supply cells give to the film cells (net outflow less own leakage)
-        if len(sup):
-            supply_flow = ca.sum1(div[sup.tolist()] * area - leak_cell[sup.tolist()])
-        else:
-            supply_flow = self._sx(0)
+        # supply flow: what crosses the faces from supply cells into film cells, booked to the film
+        # cell (a face flux between a supply cell and cell k depends on cell k's state only, so
+        # the ring sums stay narrow); supply-supply faces and the supply cells' own edge leakage
+        # are not flow into the film
+        is_sup = g.supply_cell
+        to_e = _mask(is_sup[east] & ~is_sup)
+        to_w = _mask(is_sup[west] & ~is_sup)
+        to_n = _mask(is_sup[north] & ~is_sup & (j < na - 1))
+        to_s = _mask(is_sup[south] & ~is_sup & (j > 0))
+        supply_in = (-to_e * qx + to_w * qx[west]) * dy + (-to_n * qn + to_s * qs) * dx
+        supply_flow = ca.sum1(supply_in)
         # forces on the shaft: pressure pushes the shaft away from the wall at θ
         Fh = -area * ca.vertcat(ca.dot(pres, cos_t), ca.dot(pres, sin_t))
         Fa = -area * ca.vertcat(ca.dot(pa, cos_t), ca.dot(pa, sin_t))
@@ -344,20 +366,25 @@ class BearingModel:
             wet = 1 - wth * _softplus((1 - fill) / wth)  # smooth min(Θ, 1)
         else:  # "full": shear over the whole gap, as Raimondi-Boyd and Petroff assume
             wet = 1
-        dpdx = (pres[east] - pres[west]) / (2 * dx)
-        tau_h = eta * U * couette * wet + phfp * 0.5 * hT * dpdx
         mu = self.problem.contact.boundary_friction
         sgn = ca.tanh(U / self.friction_speed)
         tau_a = mu * pa * sgn
-        mask = ca.DM((~g.supply_cell).astype(float))
-        M_h = R * area * ca.dot(mask, tau_h)
+        mask = _mask(~g.supply_cell)
+        tau_c = eta * U * couette * wet  # Couette shear, own cell only
+        # Poiseuille shear φ_fp·h_T/2·∂p/∂x with a central difference, summed by parts around each
+        # ring (exact on the periodic index): Σ a_k (p_E − p_W) = Σ p_k (a_W − a_E). Each cell's
+        # share then depends on its own pressure only, which keeps the ring-sum rows of the
+        # Jacobian narrow (fewer colours, cheaper Jacobians); the totals are identical.
+        a = mask * phfp * 0.5 * hT / (2 * dx)
+        tau_p_share = pres * (a[west] - a[east])
+        M_h = R * area * (ca.dot(mask, tau_c) + ca.sum1(tau_p_share))
         M_a = R * area * ca.dot(mask, tau_a)
-        ring = lambda v: ca.sum1(ca.reshape(v, na, nc))  # sum over each ring of cells, 1 x Nc
+        ring = lambda v: ca.sum1(ca.reshape(v, na, nc))  # noqa: E731  sum over each ring, 1 x Nc
         ring_force = -area * ca.vertcat(ring((pres + pa) * cos_t), ring((pres + pa) * sin_t))
-        ring_torque = R * area * ring(mask * (tau_h + tau_a))
-        free_mask = ca.DM((~g.supply_cell).astype(float))
+        ring_torque = R * area * ring(mask * (tau_c + tau_a) + tau_p_share)
+        free_mask = mask
         ring_leakage = ring(free_mask * leak_cell)
-        ring_supply = ring((1 - free_mask) * (div * area - leak_cell))
+        ring_supply = ring(supply_in)
         k_wear = self.problem.wear.archard_coefficient
         if self.smooth or k_wear == 0:
             wear_depth_rate = ca.DM.zeros(n)

@@ -65,3 +65,51 @@ def newton(fun, u0, *, tol=1e-9, max_iter=80, step_limit=None, names=None) -> Ne
     raise NewtonError(
         f"Newton: no convergence in {max_iter} iterations, scaled residual {worst:.3g}, "
         f"worst at {where}", u)
+
+
+def pseudo_transient_newton(fun, u0, mass, *, dt0=1e-4, tol=1e-9, max_iter=200,
+                            step_limit=None, names=None, growth=(0.1, 10.0)) -> NewtonResult:
+    """Newton's method globalised by pseudo-transient continuation (Kelley & Keyes, 1998).
+
+    Solves F(u) = 0 for a system that is the steady state of du/dτ = F(u) on the rows where
+    ``mass`` is 1 (rows with 0 are algebraic). Each iteration is one Newton step on
+    (mass/Δτ)·(u⁺ − u) − F(u⁺) = 0; Δτ grows by switched evolution relaxation,
+    Δτ ← Δτ·‖F_old‖/‖F_new‖, so the method starts as a stable implicit march and ends as
+    plain Newton (Δτ → ∞) with its quadratic convergence. ``fun(u) -> (F, J)``.
+    """
+    import scipy.sparse as sps
+
+    u = np.array(u0, float)
+    F, J = fun(u)
+    scale = 1.0 / np.maximum(abs(J).max(axis=1).toarray().ravel(), 1e-300)
+    M = sps.diags(np.asarray(mass, float))
+    dt = dt0
+    norm = np.linalg.norm(scale * F)
+    for it in range(1, max_iter + 1):
+        A = (M / dt - J).tocsc()
+        try:
+            du = spl.splu(A).solve(F)
+        except RuntimeError as err:
+            raise NewtonError(f"Newton: singular matrix at iteration {it} ({err})", u) from None
+        lam = 1.0 if step_limit is None else min(1.0, step_limit(u, du))
+        un = u + lam * du
+        Fn, Jn = fun(un)
+        if not np.all(np.isfinite(Fn)):
+            dt *= 0.1
+            if dt < 1e-14:
+                raise NewtonError(f"Newton: non-finite residual at iteration {it}", u)
+            continue
+        norm_n = np.linalg.norm(scale * Fn)
+        # switched evolution relaxation with bounded changes; the residual may rise in the early
+        # transient (accepted). Wide bounds converge fastest but can lock into a cycle, which
+        # the caller breaks by a retry with narrower ``growth``
+        dt = min(dt * min(max(norm / max(norm_n, 1e-300), growth[0]), growth[1]), 1e12)
+        u, F, J, norm = un, Fn, Jn, norm_n
+        worst = float(np.abs(scale * F).max())
+        if worst < tol:
+            return NewtonResult(u, it, worst)
+    k = int(np.argmax(np.abs(scale * F)))
+    where = names(k) if names else f"equation {k}"
+    raise NewtonError(
+        f"Newton: no convergence in {max_iter} iterations, scaled residual "
+        f"{np.abs(scale * F).max():.3g}, worst at {where}", u)

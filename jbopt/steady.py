@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 from jbopt.laws import contact as gt
 from jbopt.laws import flow_factors as pc
 from jbopt.model import N_RING
-from jbopt.newton import NewtonError, newton
+from jbopt.newton import NewtonError, newton, pseudo_transient_newton
 
 
 class EquilibriumError(RuntimeError):
@@ -170,6 +170,9 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
         s0 = fill * hT / c
         return np.concatenate([s0[model.state_cells], q, np.zeros(nz)])
 
+    # first pseudo-time step: a tenth of the time the oil takes to cross a cell
+    dt0 = 0.1 * g.dx / max(omega * model.radius, 1e-9)
+
     def attempt(frac, u0):
         pv = model.parameters(load=(frac * lx, frac * ly), wear_depth=wear)
 
@@ -181,7 +184,18 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
             dq = np.abs(du[L.n_film:L.n_film + 2]).max()
             return 1.0 if dq < 0.1 else 0.1 / dq
 
-        return newton(fun, u0, tol=1e-9, max_iter=60, step_limit=limit)
+        mass = np.r_[np.ones(L.n_film + 2), np.zeros(nz)]
+        try:
+            return pseudo_transient_newton(fun, u0, mass, dt0=dt0, tol=1e-9, max_iter=150,
+                                           step_limit=limit)
+        except NewtonError as err:
+            last = err.last
+        try:  # plain damped Newton from where the continuation got to
+            return newton(fun, last, tol=1e-9, max_iter=40, step_limit=limit)
+        except NewtonError:
+            pass
+        return pseudo_transient_newton(fun, u0, mass, dt0=0.1 * dt0, tol=1e-9, max_iter=300,
+                                       step_limit=limit, growth=(0.5, 2.0))
 
     if guess is not None:
         try:
@@ -216,6 +230,13 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
     return u, total
 
 
+def model_state_from_steady(model, u, omega, wear_depth=None):
+    """The DAE state x of a steady solution u = [ξ, q, z]."""
+    L = model.layout
+    wear = np.zeros(model.grid.n_cells) if wear_depth is None else wear_depth
+    return np.concatenate([u[:L.n_film + 2], [0, 0, omega / model.speed_ref, 0, 0]])
+
+
 def steady_state(problem, speed_rpm, load_N=None, grid=None, model=None):
     """Equilibrium of the shaft at a constant speed [rpm] and load [N] (default: the problem's).
 
@@ -238,7 +259,7 @@ def steady_state(problem, speed_rpm, load_N=None, grid=None, model=None):
     load = None if load_N is None else (load_N, 0.0)
     u, iters = solve_steady(model, omega, load)
     L = model.layout
-    x = np.concatenate([u[:L.n_film + 2], [0, 0, omega / model.speed_ref, 0, 0]])
+    x = model_state_from_steady(model, u, omega)
     z = u[L.n_film + 2:]
     return SteadyState.from_state(model, x, z, model.parameters(load=load), omega,
                                   newton_iterations=iters, cpu_time=time.process_time() - t0)
