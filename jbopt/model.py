@@ -140,9 +140,12 @@ class Layout:
 class BearingModel:
     """The discretised bearing: DAE dict, state layout, output functions (built once)."""
 
-    def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX, sum_groups=1):
+    def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX,
+                 sum_groups=None):
         self._sx = symbolic
-        self.sum_groups = sum_groups
+        # partial sums of the global integrals: one group per ring by default (thin Jacobian rows)
+        nc = (grid or (problem.grid.circumferential, problem.grid.axial))[0]
+        self.sum_groups = int(nc if sum_groups is None else sum_groups)
         self.problem = problem
         self.grid = FilmGrid.from_problem(problem, grid)
         g = self.grid

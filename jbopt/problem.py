@@ -444,8 +444,8 @@ class Solver:
     shears) or "full" (the whole gap shears, as Raimondi–Boyd and Petroff assume);
     ``linear_solver``: the sparse LU inside IDAS, "csparse" or "mumps"."""
 
-    rtol: float = 1e-6
-    atol: float = 1e-9
+    rtol: float = 1e-4  # wear and friction energy of a cycle within 0.1 % of rtol = 1e-6 (measured)
+    atol: float = 1e-7
     cavitation_width: float = 1e-4
     friction_regularisation_speed: float = 1e-3
     cavitation_shear: str = "wetted"
@@ -567,7 +567,7 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
     ),
     "grid": (_Key("circumferential", "int"), _Key("axial", "int")),
     "solver": (
-        _Key("rtol", "dimensionless", 1e-6), _Key("atol", "dimensionless", 1e-9),
+        _Key("rtol", "dimensionless", 1e-4), _Key("atol", "dimensionless", 1e-7),
         _Key("cavitation_width", "dimensionless", 1e-4),
         _Key("friction_regularisation_speed", "speed", 1e-3),
         _Key("cavitation_shear", "str", "wetted"), _Key("linear_solver", "str", "csparse"),

@@ -226,7 +226,7 @@ def python_problem(**changes) -> Problem:
 
 def test_python_built_problem_is_checked_and_coerced(tmp_path):
     p = python_problem()
-    assert p.solver == Solver(rtol=1e-6, atol=1e-9, cavitation_width=1e-4)
+    assert p.solver == Solver(rtol=1e-4, atol=1e-7, cavitation_width=1e-4)
     assert p.lubricant.temperature == DEFAULT_TEMPERATURE == 313.15
     assert isinstance(p.shaft.mass, float) and isinstance(p.cycle.hold, float)
     assert p.lubricant.dynamic_viscosity() == 0.01
@@ -300,7 +300,7 @@ def test_solver_table_and_constant_viscosity_table():
                                              "friction_regularisation_speed": "2 mm/s"})
     doc = set_key(doc, "lubricant.viscosity", {"law": "constant", "value": "10 cP"})
     p = problem_from_dict(doc)
-    assert p.solver == Solver(rtol=1e-5, atol=1e-9, cavitation_width=0.01,
+    assert p.solver == Solver(rtol=1e-5, atol=1e-7, cavitation_width=0.01,
                               friction_regularisation_speed=0.002)
     assert p.lubricant.viscosity == ConstantViscosity(0.01)
 

@@ -1,0 +1,76 @@
+"""Benchmark: model build, one start–stop cycle and one steady state on several grids.
+
+Not a test: prints a table. Run from the repository root:
+
+    python benchmarks/bench_cycle.py                 # grids 32x8, 64x16, 128x32
+    python benchmarks/bench_cycle.py --grids 32x8 64x16 --repeat 3
+
+Times are wall-clock seconds on this machine (the smallest of --repeat runs); "build" is the
+CasADi model construction, "cycle" includes the rest equilibrium, the IDAS integrator setup and
+the integration of problems/testrig.toml's cycle; "steady" is jbopt.steady_state at the top speed
+on an already built model.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from jbopt import load_problem  # noqa: E402
+from jbopt.cycle import simulate_cycle  # noqa: E402
+from jbopt.grid import parse_grid  # noqa: E402
+from jbopt.model import BearingModel  # noqa: E402
+from jbopt.steady import steady_state  # noqa: E402
+
+
+def bench(problem, grid, repeat):
+    best = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        model = BearingModel(problem, grid)
+        t_build = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        result = simulate_cycle(problem, model=model)
+        t_cycle = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        st = steady_state(problem, problem.cycle.top_speed_rpm, model=model)
+        t_steady = time.perf_counter() - t0
+        row = dict(build=t_build, cycle=t_cycle, total=t_build + t_cycle, steady=t_steady,
+                   steps=result.summary["idas"]["n_steps"],
+                   jacs=result.summary["idas"]["n_jacobian_evals"],
+                   newton=st.newton_iterations, wear=result.summary["wear_volume"],
+                   lift=result.summary["lift_off_speed"], eps=st.eccentricity_ratio,
+                   cells=model.grid.n_cells)
+        if best is None or row["total"] < best["total"]:
+            best = row
+    return best
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problem", default=str(ROOT / "problems" / "testrig.toml"))
+    ap.add_argument("--grids", nargs="+", default=["32x8", "64x16", "128x32"])
+    ap.add_argument("--repeat", type=int, default=1)
+    args = ap.parse_args(argv)
+    problem = load_problem(args.problem)
+    print(f"problem {problem.name}: rtol {problem.solver.rtol:g}, atol {problem.solver.atol:g}, "
+          f"linear solver {problem.solver.linear_solver}")
+    head = (f"{'grid':>8} {'cells':>6} {'build s':>8} {'cycle s':>8} {'build+cycle':>11} "
+            f"{'IDAS steps':>10} {'Jacobians':>9} {'steady s':>8} {'Newton it':>9} "
+            f"{'wear m^3':>10} {'lift-off rpm':>12} {'eps(top)':>8}")
+    print(head)
+    print("-" * len(head))
+    for text in args.grids:
+        grid = parse_grid(text)
+        r = bench(problem, grid, args.repeat)
+        print(f"{text:>8} {r['cells']:>6} {r['build']:>8.3f} {r['cycle']:>8.2f} {r['total']:>11.2f} "
+              f"{r['steps']:>10d} {r['jacs']:>9d} {r['steady']:>8.3f} {r['newton']:>9d} "
+              f"{r['wear']:>10.4g} {r['lift']:>12.1f} {r['eps']:>8.4f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
