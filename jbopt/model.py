@@ -143,9 +143,12 @@ class BearingModel:
     def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX,
                  sum_groups=None):
         self._sx = symbolic
-        # partial sums of the global integrals: one group per ring by default (thin Jacobian rows)
+        # partial sums of the global integrals over groups of rings. Few groups make wide
+        # Jacobian rows (more colours, slower Jacobians); many groups make more algebraic rows
+        # whose LU fill (IDAS orders [x; z], csparse keeps that order) runs to the end of the
+        # film block. Four rings per group was fastest on 32x8 .. 128x32 (measured).
         nc = (grid or (problem.grid.circumferential, problem.grid.axial))[0]
-        self.sum_groups = int(nc if sum_groups is None else sum_groups)
+        self.sum_groups = int(max(1, round(nc / 4)) if sum_groups is None else sum_groups)
         self.problem = problem
         self.grid = FilmGrid.from_problem(problem, grid)
         g = self.grid

@@ -442,7 +442,7 @@ class Solver:
     speed [m/s] over which the sign of the sliding speed in the asperity friction is smoothed;
     ``cavitation_shear``: "wetted" (default, only the oil-wetted fraction Θ of a cavitated cell
     shears) or "full" (the whole gap shears, as Raimondi–Boyd and Petroff assume);
-    ``linear_solver``: the sparse LU inside IDAS, "csparse" or "mumps"."""
+    ``linear_solver``: the sparse LU inside IDAS ("csparse")."""
 
     rtol: float = 1e-4  # wear and friction energy of a cycle within 0.1 % of rtol = 1e-6 (measured)
     atol: float = 1e-7
@@ -463,9 +463,9 @@ class Solver:
             raise ProblemError("solver.cavitation_shear", self.cavitation_shear,
                                'must be "wetted" (shear on the oil-wetted fraction of a '
                                'cavitated cell) or "full" (shear over the whole gap)')
-        if self.linear_solver not in ("csparse", "mumps"):
-            raise ProblemError("solver.linear_solver", self.linear_solver,
-                               'must be "csparse" or "mumps"')
+        if self.linear_solver not in ("csparse",):
+            # MUMPS was tried: IDAS reports repeated corrector convergence failures with it
+            raise ProblemError("solver.linear_solver", self.linear_solver, 'must be "csparse"')
 
 
 @dataclass(frozen=True)
