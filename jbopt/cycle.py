@@ -93,14 +93,7 @@ def segment_integrator(model: BearingModel, n_out: int):
     key = ("idas", n_out)
     if key not in model._cache:
         s = model.problem.solver
-        L = model.layout
-        # absolute tolerances per state (all scaled to order 1): the shaft velocity r = ė·t_ref/c
-        # is near zero at rest, where an absolute tolerance as tight as the film's would make
-        # IDAS resolve nanometre-per-second creep; its accuracy matters only through q
-        atol = np.full(L.n_x + model.dae["z"].shape[0], s.atol)
-        atol[L.velocity] = 1e3 * s.atol  # measured: 34 % fewer steps, wear within 0.01 %
         opts = {
-            "abstolv": list(atol),
             "abstol": s.atol,
             "reltol": s.rtol,
             "linear_solver": s.linear_solver,

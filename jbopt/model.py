@@ -31,7 +31,7 @@ J·dω/dt = T_drive − M_friction. Friction torque on the shaft (seed Eqs. 3–
 with tanh(U/v_reg)). Wear: Archard, shell wear rate C·p_a·|U|/H per cell, integrated as
 quadratures together with the wear volume, the friction energy and the oil flows.
 
-Scaling (what IDAS sees): s = m/c, q = e/c, r = ė·t_ref/c (t_ref = 1 ms), w = ω/ω_ref, segment time
+Scaling (what IDAS sees): s = m/c, q = e/c, r = ė·t_ref/c (t_ref = 1 µs), w = ω/ω_ref, segment time
 τ ∈ [0, 1] with t = t_start + T·τ. Algebraic states: running partial sums over the
 rings of cells (i = 0..Nc−1) of F_x/W_ref, F_y/W_ref, M_f/(W_ref·R), interleaved per ring; the last
 triple is the total. A global integral written as one sum makes a dense Jacobian row, which makes
@@ -48,7 +48,11 @@ from jbopt.grid import FilmGrid
 from jbopt.laws import contact as gt
 from jbopt.laws import flow_factors as pc
 
-T_REF = 1e-3  # s, velocity scale of the shaft state
+# s, velocity scale of the shaft state r = ė·T_REF/c. The shaft creeps at nanometres per second at
+# rest; with r of order 1e-3 there the common absolute tolerance does not make IDAS resolve that
+# creep (its accuracy matters only through e). Measured: 34 % fewer steps, wear within 0.01 %.
+# (A per-state abstolv would do the same, but IDAS rejects it in the sensitivity integrators.)
+T_REF = 1e-6
 N_RING = 5  # ring partial sums per ring: F_x, F_y, M_f, supply flow, leakage flow
 
 # names of the parameter vector entries (before the per-cell wear depth field)
