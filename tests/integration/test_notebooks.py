@@ -1,0 +1,167 @@
+"""The study notebook, executed top to bottom with nbclient on a small grid.
+
+notebooks/01_start_stop_cycle.ipynb is run in a fresh kernel exactly as a user runs it, on the
+24 x 6 grid (``JBOPT_NOTEBOOK_GRID``, set in the kernel's environment). The test fails on any cell
+error, on any warning raised while a cell runs and on anything a cell writes to stderr; then a few
+numbers of the executed notebook's namespace are checked against the physics the notebook
+explains (see ``test_start_stop_notebook``).
+
+Run time on 24 x 6: 10 to 20 s (kernel start, one cycle, one steady state, nine figures; measured
+on a shared machine), so the test is not marked slow.
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+# nbformat, nbclient and ipykernel are in the ``test`` extra; skip only if they are truly missing
+nbformat = pytest.importorskip("nbformat", reason="nbformat not installed (pip install jbopt[test])")
+nbclient = pytest.importorskip("nbclient", reason="nbclient not installed (pip install jbopt[test])")
+pytest.importorskip("ipykernel", reason="ipykernel not installed (pip install jbopt[test])")
+
+from jupyter_client.kernelspec import KernelSpecManager  # noqa: E402  (a dependency of nbclient)
+from jupyter_client.manager import AsyncKernelManager  # noqa: E402
+
+from jbopt.problem import load_problem  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+NOTEBOOK = ROOT / "notebooks" / "01_start_stop_cycle.ipynb"
+TESTRIG = ROOT / "problems" / "testrig.toml"
+GRID = "24x6"
+CELL_TIMEOUT = 300  # s per cell; the slowest (the cycle) takes seconds on 24 x 6: headroom for CI
+KERNEL = "jbopt-notebook-test"
+MARK = "JBOPT-NOTEBOOK-CHECK "
+
+# Run before the notebook's first cell (not saved): every warning becomes an exception, as
+# filterwarnings = "error" does for the rest of the suite. A warning then fails its cell with a
+# traceback that names its source, instead of scrolling past as stderr text.
+SETUP_CELL = "import warnings\nwarnings.simplefilter('error')"
+
+# Run after the notebook's last cell (not saved): the numbers the checks need, as one JSON line.
+CHECK_CELL = f"""
+import json
+print({MARK!r} + json.dumps({{
+    "grid": [model.grid.circumferential, model.grid.axial],
+    "summary": summary,
+    "breakaway_ratio": breakaway_ratio,
+    "steady_vs_hold": steady_vs_hold,
+    "top_speed_rpm": cycle.top_speed_rpm,
+}}))
+"""
+
+
+def _kernel_manager(spec_dir: Path, ipc_dir: str) -> AsyncKernelManager:
+    """A kernel of this interpreter from a kernel spec written to a temporary directory.
+
+    The spec is always written here, never looked up: a ``python3`` spec found by
+    ``KernelSpecManager().find_kernel_specs()`` may be a user-level install of another
+    interpreter (without jbopt), and CI runs on a fresh venv that may have none. Its ``env`` sets
+    the grid and selects matplotlib's inline backend, which is headless and renders the figures
+    to PNG: the notebook's figures are drawn in the test as they are for a user, so warnings that
+    only appear when a figure is drawn are caught too (with ``MPLBACKEND=Agg`` the notebook's
+    bare Figure objects would never be drawn; the notebook also says ``%matplotlib inline``).
+    """
+    kdir = spec_dir / KERNEL
+    kdir.mkdir(parents=True)
+    (kdir / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "jbopt notebook test",
+        "language": "python",
+        "env": {"JBOPT_NOTEBOOK_GRID": GRID,
+                "MPLBACKEND": "module://matplotlib_inline.backend_inline"},
+    }))
+    ksm = KernelSpecManager(kernel_dirs=[str(spec_dir)], ensure_native_kernel=False)
+    kw = {}
+    if sys.platform.startswith("linux"):
+        # IPC sockets in a private directory: no TCP ports, and no ipykernel banner "running over
+        # TCP without encryption". The path must be absolute (the kernel runs in notebooks/)
+        # and short (a Unix socket path is limited to ~100 characters, so not pytest's tmp_path).
+        kw = {"transport": "ipc", "ip": str(Path(ipc_dir) / "kernel")}
+    return AsyncKernelManager(kernel_name=KERNEL, kernel_spec_manager=ksm, **kw)
+
+
+def _stream_text(cell, name):
+    return "".join(o.get("text", "") for o in cell.get("outputs", [])
+                   if o.get("output_type") == "stream" and o.get("name") == name)
+
+
+@pytest.fixture(scope="module")
+def executed(tmp_path_factory):
+    """The notebook after execution, and the checks' JSON printed by its hidden last cell."""
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nb.cells.insert(0, nbformat.v4.new_code_cell(SETUP_CELL))
+    nb.cells.append(nbformat.v4.new_code_cell(CHECK_CELL))
+    spec_dir = tmp_path_factory.mktemp("kernels")
+    with tempfile.TemporaryDirectory(prefix="jbnb") as ipc_dir:
+        client = nbclient.NotebookClient(
+            nb, km=_kernel_manager(spec_dir, ipc_dir), timeout=CELL_TIMEOUT, startup_timeout=120,
+            # the kernel starts in notebooks/, as when the user opens the notebook there
+            resources={"metadata": {"path": str(NOTEBOOK.parent)}},
+        )
+        # raises CellExecutionError (with the cell's traceback) on any error; cleanup_kc: shut
+        # the kernel down and close the client's sockets even though the test made the kernel
+        # manager (nbclient otherwise leaves both to their owner: unclosed zmq sockets would raise
+        # ResourceWarnings at exit, which filterwarnings = "error" turns into a failed session)
+        client.execute(cleanup_kc=True)
+    out = _stream_text(nb.cells[-1], "stdout")
+    line = next(ln for ln in out.splitlines() if ln.startswith(MARK))
+    return nb, json.loads(line[len(MARK):])
+
+
+def test_start_stop_notebook(executed):
+    nb, v = executed
+    # it ran on the grid the test asked for: the environment reached the kernel
+    assert v["grid"] == [24, 6]
+    # a clean run: nothing on stderr (warnings already raise; this catches other noise, e.g.
+    # native solver banners or a progress bar that falls back to text)
+    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
+    noisy = {i: t for i, t in noisy.items() if t.strip()}
+    assert not noisy, f"cells wrote to stderr: {noisy}"
+    # the figures were rendered (bare Figures only display as images with the inline backend)
+    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
+                 for o in c.outputs)
+    assert images >= 9, f"only {images} figures rendered"
+
+    s = v["summary"]
+    assert s["complete"]
+    problem = load_problem(TESTRIG)
+    mu_W_R = problem.contact.boundary_friction * problem.shaft.load * 0.5 * problem.bearing.diameter
+    # Breakaway torque vs mu_Bound W R (computed here, independently of the notebook). At the start
+    # the asperities carry the whole load, so M_breakaway = mu R int(p_a dA) + film shear. The
+    # arc factor int(p_a dA)/W - 1 is < 1.5 % for a contact arc of a few degrees; at the breakaway
+    # instant the asperity part is 0.98 to 1.01 mu W R and the shear of the oil in the thin gap
+    # 1.6 % (24 x 6) to 4.8 % (64 x 16) of it: ratio 1.022 and 1.031. 10 % keeps clear of grid
+    # and sampling effects and still catches a wrong friction law (mu missing, torque not times
+    # R, the asperities not carrying W at rest).
+    assert s["breakaway_torque"] == pytest.approx(mu_W_R, rel=0.10)
+    assert v["breakaway_ratio"] == pytest.approx(s["breakaway_torque"] / mu_W_R, rel=1e-12)
+    # Lift-off during the run-up, well below top speed (~350 rpm of 3000 on 24 x 6 and 64 x 16).
+    assert 0 < s["lift_off_speed"] < 0.5 * v["top_speed_rpm"]
+    # Wear mostly at start-up: the shaft slides on its asperities until lift-off, while at
+    # stopping the film carries it to standstill (the study: no significant wear at stopping).
+    # Simulated ratio ~1e5; a factor 10 is a robust margin that still tells the phases apart.
+    up, down = s["wear_volume_start_up"], s["wear_volume_stopping"]
+    assert up > 0 and down >= 0
+    assert up > 10 * down
+    # Steady state at top speed (Newton) vs the end of the 1 s hold (IDAS), same equations: after
+    # 50 revolutions the transient (squeeze time constants of ms) has died out, and IDAS runs at
+    # rtol 1e-6; the relative differences are ~1e-10. 1e-3 leaves room for looser solver settings
+    # and still catches a shaft that has not settled or a steady solve on another branch.
+    for name, rel in v["steady_vs_hold"].items():
+        assert math.isfinite(rel) and rel < 1e-3, f"steady vs end of hold, {name}: {rel:.2e}"
+
+
+def test_notebook_saved_without_outputs():
+    """The repository keeps the notebook with outputs cleared (the suite executes it)."""
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nbformat.validate(nb)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code
+    dirty = [i for i, c in enumerate(nb.cells)
+             if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
+    assert not dirty, f"cells {dirty} have outputs: clear them before committing"
