@@ -1,1 +1,2 @@
 from jbopt.problem import load_problem, ProblemError  # noqa: F401
+from jbopt.wear_scar import grow_wear  # noqa: F401

@@ -320,7 +320,7 @@ class WearResult:
 
         lines = [
             f"wear scar of '{self.problem_name}' on a {nc} x {na} grid after {c} cycles "
-            f"({self.n_blocks} blocks, f = {self.block_fraction:g}"
+            f"({self.n_blocks} block{'' if self.n_blocks == 1 else 's'}, f = {self.block_fraction:g}"
             f"{'' if self.complete else f', INCOMPLETE: target {self.target_cycles}'})",
             f"  max wear depth          {f(self.max_wear_depth[-1], 1e6)} um",
             f"  wear volume             {f(self.wear_volume[-1], 1e9)} mm^3",
@@ -599,9 +599,10 @@ def grow_wear(problem, cycles: int, grid=None, *, block_fraction: float = BLOCK_
     try:
         if not len(arrays["cycles"]):
             integrate(np.zeros((nc, na)), 0)
-            save()
         blocks = 0
         while True:
+            # the block of the last snapshot, from the saved state and the target only; saved
+            # before it is integrated, so the state on disk always names the next block
             c = int(arrays["cycles"][-1])
             s_now = (math.hypot(arrays["shell_rms_roughness"][-1],
                                 problem.surfaces.shaft.rms_roughness)
@@ -609,13 +610,12 @@ def grow_wear(problem, cycles: int, grid=None, *, block_fraction: float = BLOCK_
             n = block_size(float(arrays["wear_increment"][-1].max()), s_now,
                            meta["block_fraction"], cycles - c, meta["max_block"])
             arrays["block_size"][-1] = n
+            save()
             if n == 0 or (max_blocks is not None and blocks >= max_blocks):
-                save()
                 break
             depth = arrays["wear_depth"][-1] + n * arrays["wear_increment"][-1]
             integrate(depth, c + n)
             blocks += 1
-            save()
             if bar is not None:
                 bar.update(n)
                 bar.set_postfix_str(
