@@ -154,7 +154,7 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     pieces = [(seg, piece) for seg in segments for piece in _chunks(seg, 0)]
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm import tqdm  # plain text bar: tqdm.auto warns in Jupyter without ipywidgets
 
         bar = tqdm(total=sum(s.duration for s in segments), unit="s", desc="cycle",
                    bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]")

@@ -219,8 +219,13 @@ class CycleResult:
                               falling=False)
         i_end_up = int(np.flatnonzero(up)[-1]) if up.any() else 0
         wear_up = float(self.wear_volume[i_end_up])
+        i_break = int(np.argmax(self.friction_torque[: max(i_lift, 1) + 1]))
+        if np.isfinite(touch) and abs(touch) <= 1e-9 * max(1.0, float(self.speed_rpm.max())):
+            touch = 0.0  # touch-down at standstill (the run-down ends at 0 up to round-off)
         return {
-            "breakaway_torque": float(self.friction_torque[: max(i_lift, 1) + 1].max()),
+            "breakaway_torque": float(self.friction_torque[i_break]),
+            "breakaway_time": float(self.t[i_break]),
+            "breakaway_speed": float(self.speed_rpm[i_break]),
             "lift_off_speed": lift,
             "touch_down_speed": touch,
             "wear_volume": float(self.wear_volume[-1]),
