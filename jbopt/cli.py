@@ -4,6 +4,7 @@
     jbopt steady PROBLEM --speed 3000rpm [--load 5kN] [--grid 64x16] [--json]
     jbopt wear PROBLEM --cycles 10000 [--grid 32x8] [--out DIR] [--block-fraction 0.1]
     jbopt wear --resume DIR [--cycles N]
+    jbopt optimise PROBLEM [--segments 8] [--torque-limit 10Nm] [--ramp-time 0.5s] [--grid 32x8] [--out DIR]
     jbopt --version
 
 Exit codes: 0 success; 1 the computation failed (IDAS, Newton), after saving what there is;
@@ -409,15 +410,118 @@ def run_wear(args, prog="jbopt wear") -> int:
 
 
 # ----------------------------------------------------------------------------------------------
+# optimise
+# ----------------------------------------------------------------------------------------------
+def _torque_type(text: str) -> float:
+    """``--torque-limit 10Nm``: "Nm" is read as newton metre (pint alone reads it as nanometre)."""
+    import re
+
+    fixed = re.sub(r"(?<![A-Za-z])Nm\s*$", "N*m", text.strip())
+    return _quantity_type("torque", "--torque-limit")(fixed)
+
+
+_torque_type.__name__ = "torque"
+
+
+def _add_optimise(sub):
+    p = sub.add_parser(
+        "optimise", help="optimal start-up (or stopping) ramp of least wear (Ipopt over IDAS)",
+        description="Find the piecewise-constant acceleration ramp that wears the bearing least "
+                    "under the drive's torque limit (Ipopt, gradients from IDAS forward "
+                    "sensitivities); compare it with the linear and the fastest ramp, re-simulate "
+                    "it, write optimum.json and optimum.png (docs/optimise.md).")
+    p.add_argument("problem", metavar="PROBLEM", help="problem file (TOML, docs/problem-format.md)")
+    p.add_argument("--segments", type=_count_type("segments"), default=8, metavar="K",
+                   help="piecewise-constant acceleration segments of the ramp (default 8)")
+    p.add_argument("--torque-limit", type=_torque_type,
+                   metavar="TORQUE", help="drive torque limit with a unit, e.g. 10Nm "
+                                          "(default: the problem's cycle.drive_torque_limit)")
+    p.add_argument("--ramp-time", type=_quantity_type("time", "--ramp-time"), metavar="TIME",
+                   help="ramp duration with a unit, e.g. 0.5s (default: the problem's ramp_up, "
+                        "or ramp_down with --phase stopping)")
+    p.add_argument("--phase", choices=("start-up", "stopping", "both"), default="start-up",
+                   help="which ramp to optimise (default start-up)")
+    p.add_argument("--objective", choices=("wear_volume", "max_wear_depth"),
+                   default="wear_volume", help="what to minimise (default wear_volume)")
+    p.add_argument("--grid", type=grid_type, metavar="NCxNA",
+                   help="film grid, circumferential x axial cells (default: the problem's [grid])")
+    p.add_argument("--max-iter", type=_count_type("iterations"), metavar="N",
+                   help="at most N Ipopt iterations (default 60)")
+    p.add_argument("--out", metavar="DIR", type=Path,
+                   help="output directory (default: results/<problem name>-optimise)")
+    p.add_argument("--no-plots", action="store_true", help="write optimum.json only")
+    p.add_argument("--quiet", action="store_true", help="no header and no Ipopt progress")
+    p.set_defaults(run=run_optimise)
+
+
+def run_optimise(args, prog="jbopt optimise") -> int:
+    problem = _load_problem(args.problem, prog)
+    if problem is None:
+        return EXIT_USAGE
+    problem = _with_grid(problem, args.grid)
+    out = args.out if args.out is not None else Path("results") / f"{problem.name}-optimise"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f"{prog}: error: --out {str(out)!r}: cannot create the output directory "
+              f"({err.strerror or err})", file=sys.stderr)
+        return EXIT_USAGE
+    from jbopt import optimise as op
+    from jbopt.cycle import CycleError
+    from jbopt.model import BearingModel
+    from jbopt.steady import EquilibriumError
+
+    flags = {"torque_limit": "--torque-limit", "ramp_time": "--ramp-time",
+             "accel_bounds": "--accel-bounds", "segments": "--segments"}
+    g, cyc = problem.grid, problem.cycle
+    tl = cyc.drive_torque_limit if args.torque_limit is None else args.torque_limit
+    _say(args.quiet,
+         f"jbopt {version()}: optimal {args.phase} ramp of '{problem.name}' ({args.problem})",
+         f"  {args.segments} segments, torque limit {tl:.4g} N m, objective {args.objective}, "
+         f"grid {g.circumferential} x {g.axial}")
+    sys.stdout.flush()
+    opts = {} if args.max_iter is None else {"max_iter": args.max_iter}
+    try:
+        model = BearingModel(problem)
+        opt = op.optimise_ramp(problem, args.segments, model=model, ramp_time=args.ramp_time,
+                               torque_limit=args.torque_limit, phase=args.phase,
+                               objective=args.objective, ipopt_options=opts,
+                               progress=not args.quiet)
+    except ValueError as err:  # infeasible request, detected before Ipopt
+        msg = str(err)
+        for name, flag in flags.items():
+            if msg.startswith(name + " ="):
+                msg = f"argument {flag}: " + msg
+                break
+        print(f"{prog}: error: infeasible: {msg}", file=sys.stderr)
+        return EXIT_USAGE
+    except (CycleError, EquilibriumError, RuntimeError) as err:
+        print(f"{prog}: error: {str(err).splitlines()[-1][:400]}", file=sys.stderr)
+        return EXIT_FAILED
+    print(opt)
+    base = None
+    if not args.no_plots:
+        try:
+            base = op.baseline_cycle(problem, opt, model=model)
+        except CycleError as err:
+            print(f"{prog}: warning: baseline re-simulation failed ({err}); plotting the "
+                  "optimum only", file=sys.stderr)
+    names = [p.name for p in op.save_optimum(opt, out, base, plots=not args.no_plots)]
+    print(f"results written to {out}: {', '.join(names)}")
+    ok = opt.ipopt_status in ("Solve_Succeeded", "Solved_To_Acceptable_Level",
+                              "Maximum_Iterations_Exceeded")
+    return EXIT_OK if ok else EXIT_FAILED
+
+
+# ----------------------------------------------------------------------------------------------
 # registry
 # ----------------------------------------------------------------------------------------------
-#: subcommand name → function(subparsers) adding it. A later issue registers
-#: `optimise` (optimal start-up ramps) here; until its
-#: implementation exists it is deliberately absent, not stubbed.
+#: subcommand name → function(subparsers) adding it.
 COMMANDS = {
     "simulate": _add_simulate,
     "steady": _add_steady,
     "wear": _add_wear,
+    "optimise": _add_optimise,
 }
 
 
