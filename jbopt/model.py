@@ -446,7 +446,7 @@ class BearingModel:
         return (
             f"BearingModel '{self.problem.name}' ({kind})\n"
             f"  {self.grid}\n"
-            f"  DAE: {L.n_x} differential states ({L.n_film} film cells + shaft e, ė, ω), "
+            f"  DAE: {L.n_x} differential states ({L.n_film} film cells, shaft e, ė, ω, oil in and out), "
             f"{N_RING * self.sum_groups} algebraic (ring partial sums of forces, torque, oil flows), {L.n_p} parameters, {L.n_q} quadratures"
         )
 
