@@ -116,10 +116,18 @@ def _depth_unit(vmax):
     return ("µm", 1e-6) if vmax >= 1e-7 else ("nm", 1e-9)
 
 
+def _centre(field):
+    """Rows of an (Nc, Na) field rolled so that the load line θ = 0 lies mid-plot (the contact
+    zone and the wear scar straddle it and would be split at 0°/360°)."""
+    field = np.asarray(field, float)
+    return np.roll(field, field.shape[0] // 2, axis=0)
+
+
 def _edges(result):
-    """θ edges [deg] and y edges [mm] of the film cells (y/B if the model is not attached)."""
+    """θ edges [deg] (load line mid-plot, see _centre) and y edges [mm] of the film cells (y/B
+    if the model is not attached)."""
     nc, na = result.grid_shape
-    th = np.linspace(0.0, 360.0, nc + 1)
+    th = (np.arange(nc + 1) - nc // 2) * 360.0 / nc
     model = getattr(result, "model", None)
     if model is not None:
         b = model.grid.width
@@ -141,8 +149,8 @@ def _map(fig, ax, th, y, field, scale, cmap, label):
     mesh = ax.pcolormesh(th, y, v, cmap=cmap, shading="flat", vmin=min(0.0, np.nanmin(v)),
                          vmax=top if top > 0 else 1.0)
     fig.colorbar(mesh, ax=ax, label=label)
-    ax.set_xlim(0, 360)
-    ax.set_xticks(np.arange(0, 361, 90))
+    ax.set_xlim(th[0], th[-1])
+    ax.set_xticks(np.arange(-180, 181, 90))
     return mesh
 
 
@@ -323,7 +331,7 @@ def plot_pressure_maps(result, path=None, instants=("rest", "lift_off", "top_spe
                 ("film_pressure", "viridis", "film pressure"),
                 ("asperity_pressure", "inferno", "asperity contact pressure"))):
             ax = axes[row, col]
-            _map(fig, ax, th, y, f[name], 1e6, cmap, f"{text} [MPa]")
+            _map(fig, ax, th, y, _centre(f[name]), 1e6, cmap, f"{text} [MPa]")
             top = np.nanmax(f[name])
             peak = f"max {_num(top / 1e6)} MPa" if top > 0 else "none"
             ax.set_title(f"{text} {where}: {peak}", fontsize="medium")
@@ -365,7 +373,7 @@ def plot_wear(result, path=None) -> Figure:
     vx.legend(fontsize="small")
     vx.grid(alpha=0.3)
 
-    wd = np.asarray(result.wear_depth, float)
+    wd = _centre(result.wear_depth)
     dunit, dscale = _depth_unit(np.nanmax(wd) if wd.size else 0.0)
     th, y, ylabel = _edges(result)
     _map(fig, mx, th, y, wd, dscale, "magma", f"wear depth [{dunit}]")
@@ -378,8 +386,8 @@ def plot_wear(result, path=None) -> Figure:
     px.plot(thc, wd.max(axis=1) / dscale, color="tab:red", label="max over the width")
     px.plot(thc, wd.mean(axis=1) / dscale, color="tab:purple", ls="--",
             label="mean over the width")
-    px.set_xlim(0, 360)
-    px.set_xticks(np.arange(0, 361, 90))
+    px.set_xlim(th[0], th[-1])
+    px.set_xticks(np.arange(-180, 181, 90))
     px.set_xlabel("θ from the load line [deg]")
     px.set_ylabel(f"wear depth [{dunit}]")
     px.set_title("Circumferential wear profile", fontsize="medium")
