@@ -79,6 +79,32 @@ def _mask(flags) -> ca.DM:
     return ca.sparsify(ca.DM(np.asarray(flags, float)))
 
 
+def _law_table(pair, clearance):
+    """All per-cell laws of H = h/σ as one cubic B-spline table (a CasADi interpolant).
+
+    Outputs: h_T/σ, φ_x, φ_y, φ_s, φ_f/H − φ_fs/H, φ_fp, F_5/2. The laws themselves (jbopt.laws)
+    cost ~80 % of a residual evaluation when evaluated cell by cell; one spline lookup per cell
+    is cheaper, and C² where the laws are C¹ at their junctions. Knots every 0.01 in H over
+    [−6, 12] (contact and mixed lubrication, where the laws bend), then geometric to beyond
+    the largest gap (3c/σ); the spline reproduces the laws to < 1e−6 relative (tested).
+    """
+    sigma = pair.sigma
+    h_max = 3 * clearance / sigma + 20.0
+    grid = np.concatenate([np.linspace(-6.0, 12.0, 1801), np.geomspace(12.05, h_max, 400)])
+    H = grid
+    cols = [
+        np.asarray(pc.expected_gap(H * sigma, sigma)) / sigma,
+        pc.pressure_flow_factor_x(H, pair),
+        pc.pressure_flow_factor_y(H, pair),
+        pc.shear_flow_factor(H, pair),
+        pc.shear_stress_factor_f_over_H(H) - pc.shear_stress_factor_fs_over_H(H, pair),
+        pc.shear_stress_factor_fp(H, pair),
+        gt.greenwood_tripp_f52(H),
+    ]
+    values = np.vstack([np.asarray(v, float).ravel() for v in cols])  # 7 x n
+    return ca.interpolant("laws", "bspline", [grid], values.ravel(order="F"))
+
+
 def _softplus(x):
     return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
 
@@ -145,7 +171,7 @@ class BearingModel:
     """The discretised bearing: DAE dict, state layout, output functions (built once)."""
 
     def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX,
-                 sum_groups=None):
+                 sum_groups=None, law_table=True):
         self._sx = symbolic
         # partial sums of the global integrals over groups of rings. Few groups make wide
         # Jacobian rows (more colours, slower Jacobians); many groups make more algebraic rows
@@ -179,6 +205,8 @@ class BearingModel:
         # m³: the oil-flow states count in units of 10⁴ film volumes, so that their error weight
         # does not steer the step size (they are bookkeeping, exact by construction)
         self.oil_scale = 1e4 * 2 * np.pi * self.radius * b.width * self.clearance
+        self.law_table = _law_table(self.pair, self.clearance) if (
+            not self.smooth and law_table) else None
         self._cache = {}  # derived CasADi functions (equilibria, integrators), built on first use
         self._build()
 
@@ -300,6 +328,16 @@ class BearingModel:
             couette = 1 / h  # η U/h·φ_f with φ_f = 1, φ_fs = 0
             phfp = ca.DM.ones(n)
             pa = ca.DM.zeros(n)
+        elif self.law_table is not None:
+            sigma = pair.sigma
+            H = h / sigma
+            con = self.problem.contact
+            tab = self.law_table.map(n)(H.T).T  # n x 7
+            hT = sigma * tab[:, 0]
+            phx, phy, phs = tab[:, 1], tab[:, 2], tab[:, 3]
+            couette = tab[:, 4] / sigma
+            phfp = tab[:, 5]
+            pa = con.elastic_factor * con.composite_modulus * tab[:, 6]
         else:
             sigma = pair.sigma
             H = h / sigma

@@ -1,0 +1,105 @@
+"""The discretised model: grid, state layout, law table, conservation identities (no time
+integration here; see tests/integration for cycles)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from jbopt import load_problem
+from jbopt.grid import FilmGrid, parse_grid
+from jbopt.laws import contact as gt
+from jbopt.laws import flow_factors as pc
+from jbopt.model import BearingModel
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_problem(ROOT / "problems" / "testrig.toml")
+
+
+def test_parse_grid():
+    assert parse_grid("64x16") == (64, 16)
+    assert parse_grid("32X8") == (32, 8)
+    for bad in ("64-16", "64x", "x16", "4x16", "64x1", "64.5x16"):
+        with pytest.raises(ValueError, match="grid"):
+            parse_grid(bad)
+
+
+def test_supply_groove_cells(rig):
+    """The test rig's 4 mm x 10 mm groove at 180°: 2 x 10 cells on 64 x 16 (dx 2.36 mm, dy 1 mm)."""
+    g = FilmGrid.from_problem(rig)
+    sup = g.supply_cell.reshape(g.circumferential, g.axial)
+    rows, cols = np.nonzero(sup)
+    assert sorted(set(rows)) == [31, 32]  # the cells either side of θ = 180°
+    assert len(set(cols)) == 10
+    assert np.all(g.field(g.supply_pressure)[sup] == rig.bearing.supply[0].pressure)
+
+
+def test_law_table_reproduces_the_laws(rig):
+    """The spline table of the per-cell laws against the laws themselves (< 1e-4 relative; the
+    largest error, 2e-5, sits at the C¹ junction of φ_x at H = 0.5 that the C² spline rounds)."""
+    m = BearingModel(rig, (16, 4))
+    pair = m.pair
+    H = np.concatenate([np.linspace(-5.0, 12.0, 3001), np.linspace(12.0, 250.0, 500)])
+    tab = np.asarray(m.law_table.map(len(H))(H[None, :]))
+    ref = [np.asarray(pc.expected_gap(H * pair.sigma, pair.sigma)) / pair.sigma,
+           pc.pressure_flow_factor_x(H, pair), pc.pressure_flow_factor_y(H, pair),
+           pc.shear_flow_factor(H, pair),
+           pc.shear_stress_factor_f_over_H(H) - pc.shear_stress_factor_fs_over_H(H, pair),
+           pc.shear_stress_factor_fp(H, pair), gt.greenwood_tripp_f52(H)]
+    for k, r in enumerate(ref):
+        r = np.asarray(r, float).ravel()
+        floor = 1e-3 * np.abs(r).max()  # relative error where the law is not ~0
+        err = np.abs(tab[k] - r) / np.maximum(np.abs(r), floor)
+        assert err.max() < 1e-4, (k, err.max(), H[np.argmax(err)])
+
+
+def _state(m):
+    L, g = m.layout, m.grid
+    rng = np.random.default_rng(1)
+    x = np.zeros(L.n_x)
+    x[L.eccentricity] = [0.7, 0.3]
+    x[L.speed] = 0.6
+    h = m.clearance * (1 - 0.7 * np.cos(g.cell_theta) - 0.3 * np.sin(g.cell_theta))
+    hT = np.asarray(m.expected_gap(x[L.eccentricity], np.zeros(g.n_cells))).ravel()
+    fill = np.where(np.sin(g.cell_theta - 0.4) > 0, 0.7, 1.0 + 1e-3 * rng.random(g.n_cells))
+    x[L.film] = (fill * hT / m.clearance)[m.state_cells]
+    assert np.all(h > 0)
+    return x
+
+
+def test_oil_balance_identity(rig):
+    """Σ dm/dt·A over the film cells equals supply inflow − edge leakage, exactly: every face flux
+    leaves one cell and enters its neighbour (the discrete form of mass conservation)."""
+    m = BearingModel(rig, (24, 6))
+    L, g = m.layout, m.grid
+    x = _state(m)
+    out = m.residual(x, np.zeros(m.dae["z"].shape[0]), m.parameters(duration=1.0), 0.0)
+    ode = np.asarray(out[0]).ravel()
+    s_, q_ = ca.MX.sym("s", L.n_film), ca.MX.sym("q", 2)
+    f = m.film_fields(s_, q_, x[L.speed] * m.speed_ref, ca.DM.zeros(g.n_cells))
+    flow = ca.Function("flow", [s_, q_], [f["supply_flow"] - f["leakage_flow"]])
+    dM = g.cell_area * m.clearance * ode[L.film].sum()
+    flows = float(flow(x[L.film], x[L.eccentricity]))
+    assert dM == pytest.approx(flows, rel=1e-12, abs=1e-12 * abs(flows))
+
+
+def test_table_and_laws_give_the_same_residual(rig):
+    m1 = BearingModel(rig, (24, 6))
+    m2 = BearingModel(rig, (24, 6), law_table=False)
+    x = _state(m1)
+    z = np.zeros(m1.dae["z"].shape[0])
+    p = m1.parameters(duration=1.0)
+    a = np.asarray(m1.residual(x, z, p, 0.0)[0]).ravel()
+    b = np.asarray(m2.residual(x, z, p, 0.0)[0]).ravel()
+    assert np.abs(a - b).max() < 1e-5 * np.abs(b).max()
+
+
+def test_model_prints_its_pipeline_stage(rig):
+    text = str(BearingModel(rig, (16, 4)))
+    assert "16 x 4" in text and "differential states" in text and "algebraic" in text
