@@ -165,3 +165,71 @@ def test_notebook_saved_without_outputs():
     dirty = [i for i, c in enumerate(nb.cells)
              if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
     assert not dirty, f"cells {dirty} have outputs: clear them before committing"
+
+
+# ----------------------------------------------------------------------------------------------
+# notebooks/02_wear_scar.ipynb
+# ----------------------------------------------------------------------------------------------
+import gc  # noqa: E402
+import warnings  # noqa: E402
+
+WEAR_NOTEBOOK = ROOT / "notebooks" / "02_wear_scar.ipynb"
+WEAR_CYCLES = "600"  # JBOPT_NOTEBOOK_CYCLES: 3 blocks at f = 0.1 on 24 x 6 (~4 integrations)
+WEAR_CHECK_CELL = f"""
+import json
+print({MARK!r} + json.dumps(summary))
+"""
+
+
+@pytest.fixture(scope="module")
+def executed_wear(tmp_path_factory):
+    """notebooks/02_wear_scar.ipynb executed on 24 x 6 and 600 cycles (~20 s)."""
+    nb = nbformat.read(WEAR_NOTEBOOK, as_version=4)
+    nb.cells.insert(0, nbformat.v4.new_code_cell(SETUP_CELL))
+    nb.cells.append(nbformat.v4.new_code_cell(WEAR_CHECK_CELL))
+    spec_dir = tmp_path_factory.mktemp("kernels_wear")
+    # the cycle count joins the grid in the kernel spec's environment
+    with tempfile.TemporaryDirectory(prefix="jbnb") as ipc:
+        km = _kernel_manager(spec_dir, ipc)
+        km.kernel_spec.env["JBOPT_NOTEBOOK_CYCLES"] = WEAR_CYCLES
+        client = nbclient.NotebookClient(
+            nb, km=km, timeout=CELL_TIMEOUT, startup_timeout=120,
+            resources={"metadata": {"path": str(WEAR_NOTEBOOK.parent)}},
+        )
+        client.execute()
+    # jupyter_client leaves two channel sockets to the garbage collector; collect them here,
+    # where their ResourceWarning can be ignored, instead of at the end of the session (where
+    # it would fail the whole run under filterwarnings = error)
+    del client, km
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gc.collect()
+    out = _stream_text(nb.cells[-1], "stdout")
+    line = next(ln for ln in out.splitlines() if ln.startswith(MARK))
+    return nb, json.loads(line[len(MARK):])
+
+
+def test_wear_scar_notebook(executed_wear):
+    nb, v = executed_wear
+    assert v["grid"] == [24, 6] and v["cycles"] == int(WEAR_CYCLES)  # the environment arrived
+    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
+    noisy = {i: t for i, t in noisy.items() if t.strip()}
+    assert not noisy, f"cells wrote to stderr: {noisy}"
+    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
+                 for o in c.outputs)
+    assert images >= 3, f"only {images} figures rendered"
+    assert v["n_blocks"] >= 2
+    # the physics the notebook explains (bounds and reasons as in tests/integration/test_wear_scar.py)
+    assert 2 < v["centre_deg"] < 30  # in the loaded zone, shifted in the direction of rotation
+    assert v["depth_rate_ratio"] < 1  # the scar conforms: less depth per cycle
+    assert abs(v["volume_rate_ratio"] - 1) < 0.15  # volume per cycle: load x sliding distance
+    assert v["volume_error"] < 1e-12  # wear volume booked exactly
+    assert v["breakaway_worn"] == pytest.approx(v["breakaway_new"], rel=0.01)
+
+
+def test_wear_notebook_saved_without_outputs():
+    nb = nbformat.read(WEAR_NOTEBOOK, as_version=4)
+    nbformat.validate(nb)
+    dirty = [i for i, c in enumerate(nb.cells)
+             if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
+    assert not dirty, f"cells {dirty} have outputs: clear them before committing"

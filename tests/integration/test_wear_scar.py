@@ -353,3 +353,21 @@ def test_block_size_convergence_default_fraction(rig, model):
     assert a.max_wear_depth[-1] == pytest.approx(b.max_wear_depth[-1], rel=0.01)
     assert a.wear_volume[-1] == pytest.approx(b.wear_volume[-1], rel=0.005)
     assert np.abs(a.wear_depth[-1] - b.wear_depth[-1]).max() < 0.01 * b.max_wear_depth[-1]
+
+
+def test_running_in_smooths_the_shell(rig, run):
+    """Optional running-in (off by default): the shell roughness relaxes towards the shaft's
+    (σ_shell = σ_shaft + (σ_0 − σ_shaft)·exp(−N/N_r)); a smoother pair lifts off earlier and
+    wears less per cycle (measured on 24 x 6 at 1000 cycles, N_r = 300: lift-off 351 → 327 rpm,
+    wear per cycle −15 %). 4 integrations, each on a rebuilt model."""
+    assert np.all(run.shell_rms_roughness == rig.surfaces.shell.rms_roughness)  # off: unchanged
+    r = ws.grow_wear(rig, 1000, block_fraction=F, running_in=300)
+    s = r.shell_rms_roughness
+    expect = [ws.running_in_roughness(rig, c, 300) for c in r.cycles]
+    np.testing.assert_allclose(s, expect, rtol=1e-15)
+    assert s[0] == rig.surfaces.shell.rms_roughness and np.all(np.diff(s) < 0)
+    assert s[-1] > rig.surfaces.shaft.rms_roughness
+    assert r.series("lift_off_speed")[-1] < r.series("lift_off_speed")[0]
+    assert r.wear_per_cycle[-1] < 0.95 * r.wear_per_cycle[0]
+    with pytest.raises(ValueError, match="running_in"):
+        ws.grow_wear(rig, 10, running_in=0)
