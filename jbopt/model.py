@@ -79,30 +79,49 @@ def _mask(flags) -> ca.DM:
     return ca.sparsify(ca.DM(np.asarray(flags, float)))
 
 
-def _law_table(pair, clearance):
-    """All per-cell laws of H = h/σ as one cubic B-spline table (a CasADi interpolant).
+class _LawTable:
+    """The per-cell laws of H = h/σ as one cubic B-spline table (a CasADi interpolant).
 
-    Outputs: h_T/σ, φ_x, φ_y, φ_s, φ_f/H − φ_fs/H, φ_fp, F_5/2. The laws themselves (jbopt.laws)
-    cost ~80 % of a residual evaluation when evaluated cell by cell; one spline lookup per cell
-    is cheaper, and C² where the laws are C¹ at their junctions. Knots every 0.01 in H over
-    [−6, 12] (contact and mixed lubrication, where the laws bend), then geometric to beyond
-    the largest gap (3c/σ); the spline reproduces the laws to < 1e−6 relative (tested).
+    Outputs: φ_x, φ_y, φ_s, φ_f/H − φ_fs/H, φ_fp, F_5/2. The laws themselves (jbopt.laws) cost
+    ~80 % of a residual evaluation when evaluated cell by cell; one spline lookup per cell is
+    cheaper, and C² where the laws are C¹ at their junctions. Knots every 0.01 in H over
+    [−8, 12] (contact and mixed lubrication, where the laws bend), then geometric to beyond the
+    largest gap (3c/σ); the spline reproduces the laws to < 1e−4 relative (tested). Outside the
+    knots CasADi's B-spline returns 0, so the table continues linearly (C¹) from its ends: a
+    trial step of the integrator far into the asperities must not see a vanishing contact law.
+    The expected gap h_T stays the exact law (cheap, and its positivity matters).
     """
-    sigma = pair.sigma
-    h_max = 3 * clearance / sigma + 20.0
-    grid = np.concatenate([np.linspace(-6.0, 12.0, 1801), np.geomspace(12.05, h_max, 400)])
-    H = grid
-    cols = [
-        np.asarray(pc.expected_gap(H * sigma, sigma)) / sigma,
-        pc.pressure_flow_factor_x(H, pair),
-        pc.pressure_flow_factor_y(H, pair),
-        pc.shear_flow_factor(H, pair),
-        pc.shear_stress_factor_f_over_H(H) - pc.shear_stress_factor_fs_over_H(H, pair),
-        pc.shear_stress_factor_fp(H, pair),
-        gt.greenwood_tripp_f52(H),
-    ]
-    values = np.vstack([np.asarray(v, float).ravel() for v in cols])  # 7 x n
-    return ca.interpolant("laws", "bspline", [grid], values.ravel(order="F"))
+
+    N_OUT = 6
+
+    def __init__(self, pair, clearance):
+        self.lo, self.hi = -8.0, 3 * clearance / pair.sigma + 20.0
+        grid = np.concatenate([np.linspace(self.lo, 12.0, 2001),
+                               np.geomspace(12.05, self.hi, 400)])
+
+        def laws(H):
+            return np.vstack([np.asarray(v, float).ravel() for v in (
+                pc.pressure_flow_factor_x(H, pair), pc.pressure_flow_factor_y(H, pair),
+                pc.shear_flow_factor(H, pair),
+                pc.shear_stress_factor_f_over_H(H) - pc.shear_stress_factor_fs_over_H(H, pair),
+                pc.shear_stress_factor_fp(H, pair), gt.greenwood_tripp_f52(H))])
+
+        values = laws(grid)  # N_OUT x n
+        self.spline = ca.interpolant("laws", "bspline", [grid], values.ravel(order="F"))
+        d = 1e-6
+        ends = np.array([self.lo, self.lo + d, self.hi - d, self.hi])
+        v = np.asarray(self.spline.map(4)(ends[None, :]))
+        self.slope_lo = (v[:, 1] - v[:, 0]) / d
+        self.slope_hi = (v[:, 3] - v[:, 2]) / d
+
+    def __call__(self, H):
+        """N_OUT x n values for a column of H (numbers or CasADi)."""
+        n = H.shape[0]
+        Hc = ca.fmin(ca.fmax(H, self.lo), self.hi)
+        inside = self.spline.map(n)(Hc.T)
+        below = ca.fmin(H - self.lo, 0).T
+        above = ca.fmax(H - self.hi, 0).T
+        return inside + ca.DM(self.slope_lo) @ below + ca.DM(self.slope_hi) @ above
 
 
 def _softplus(x):
@@ -205,7 +224,7 @@ class BearingModel:
         # m³: the oil-flow states count in units of 10⁴ film volumes, so that their error weight
         # does not steer the step size (they are bookkeeping, exact by construction)
         self.oil_scale = 1e4 * 2 * np.pi * self.radius * b.width * self.clearance
-        self.law_table = _law_table(self.pair, self.clearance) if (
+        self.law_table = _LawTable(self.pair, self.clearance) if (
             not self.smooth and law_table) else None
         self._cache = {}  # derived CasADi functions (equilibria, integrators), built on first use
         self._build()
@@ -332,12 +351,12 @@ class BearingModel:
             sigma = pair.sigma
             H = h / sigma
             con = self.problem.contact
-            tab = self.law_table.map(n)(H.T).T  # n x 7
-            hT = sigma * tab[:, 0]
-            phx, phy, phs = tab[:, 1], tab[:, 2], tab[:, 3]
-            couette = tab[:, 4] / sigma
-            phfp = tab[:, 5]
-            pa = con.elastic_factor * con.composite_modulus * tab[:, 6]
+            tab = self.law_table(H).T  # n x 6
+            hT = pc.expected_gap(h, sigma)
+            phx, phy, phs = tab[:, 0], tab[:, 1], tab[:, 2]
+            couette = tab[:, 3] / sigma
+            phfp = tab[:, 4]
+            pa = con.elastic_factor * con.composite_modulus * tab[:, 5]
         else:
             sigma = pair.sigma
             H = h / sigma

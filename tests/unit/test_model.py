@@ -45,10 +45,9 @@ def test_law_table_reproduces_the_laws(rig):
     largest error, 2e-5, sits at the C¹ junction of φ_x at H = 0.5 that the C² spline rounds)."""
     m = BearingModel(rig, (16, 4))
     pair = m.pair
-    H = np.concatenate([np.linspace(-5.0, 12.0, 3001), np.linspace(12.0, 250.0, 500)])
-    tab = np.asarray(m.law_table.map(len(H))(H[None, :]))
-    ref = [np.asarray(pc.expected_gap(H * pair.sigma, pair.sigma)) / pair.sigma,
-           pc.pressure_flow_factor_x(H, pair), pc.pressure_flow_factor_y(H, pair),
+    H = np.concatenate([np.linspace(-8.0, 12.0, 3001), np.linspace(12.0, 250.0, 500)])
+    tab = np.asarray(m.law_table(ca.DM(H)))
+    ref = [pc.pressure_flow_factor_x(H, pair), pc.pressure_flow_factor_y(H, pair),
            pc.shear_flow_factor(H, pair),
            pc.shear_stress_factor_f_over_H(H) - pc.shear_stress_factor_fs_over_H(H, pair),
            pc.shear_stress_factor_fp(H, pair), gt.greenwood_tripp_f52(H)]
@@ -57,6 +56,17 @@ def test_law_table_reproduces_the_laws(rig):
         floor = 1e-3 * np.abs(r).max()  # relative error where the law is not ~0
         err = np.abs(tab[k] - r) / np.maximum(np.abs(r), floor)
         assert err.max() < 1e-4, (k, err.max(), H[np.argmax(err)])
+
+
+def test_law_table_continues_beyond_its_knots(rig):
+    """Far into the asperities (H < −8) the contact law keeps growing (C¹ linear continuation),
+    never drops to 0 (CasADi's B-spline returns 0 outside its knots)."""
+    m = BearingModel(rig, (16, 4))
+    H = np.array([-20.0, -10.0, -8.0, -7.9])
+    tab = np.asarray(m.law_table(ca.DM(H)))
+    f52 = tab[5]
+    assert np.all(f52 > 0) and np.all(np.diff(f52) < 0)
+    assert np.all(np.isfinite(tab))
 
 
 def _state(m):
