@@ -1,3 +1,25 @@
-from jbopt.problem import load_problem, ProblemError  # noqa: F401
-from jbopt.wear_scar import grow_wear  # noqa: F401
+"""jbopt: start–stop cycles, Archard wear and optimal ramps of lubricated journal bearings.
+
+Pipeline (each stage prints itself)::
+
+    load_problem(path)            → Problem        (frozen dataclasses of SI floats)
+    BearingModel(problem, grid)   → the CasADi DAE (film + contact + shaft + friction + wear)
+    steady_state(problem, rpm)    → SteadyState    (Newton on the discretised equations)
+    simulate_cycle(problem)       → CycleResult    (IDAS, one start–stop cycle from rest)
+    grow_wear(problem, cycles)    → WearResult     (wear scar over many cycles, in blocks)
+    optimise_ramp(problem)        → RampOptimum    (Ipopt over IDAS sensitivities)
+"""
+from importlib.metadata import PackageNotFoundError, version
+
+from jbopt.cycle import CycleError, Segment, simulate_cycle  # noqa: F401
+from jbopt.model import BearingModel  # noqa: F401
 from jbopt.optimise import RampOptimum, optimise_ramp  # noqa: F401
+from jbopt.problem import ProblemError, load_problem  # noqa: F401
+from jbopt.results import CycleResult, SteadyState  # noqa: F401
+from jbopt.steady import steady_state  # noqa: F401
+from jbopt.wear_scar import grow_wear  # noqa: F401
+
+try:
+    __version__ = version("jbopt")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0+unknown"
