@@ -5,9 +5,14 @@
   film equations are linear in the pressure (pure Poiseuille flow from the supply to the edges), so
   they are solved in the pressure variables, and the oil contents follow from the pressure law.
 * ``steady_state``: the shaft at constant speed and load, ė = 0, dm/dt = 0 in every cell: one
-  coupled Newton solve for all cell contents, the shaft position and the ring sums. Where Newton
-  from the short-bearing estimate does not converge, a homotopy in the load (from a light load,
-  where the full-film guess is good, to the requested load) provides the starting points.
+  coupled Newton solve for all cell contents, the shaft position and the ring sums, started from
+  a half-Sommerfeld short-bearing film. Plain Newton stalls on the cavitation switch (tiny
+  damped steps), so it is globalised by pseudo-transient continuation (Kelley & Keyes 1998):
+  each iteration is a Newton step on (u⁺ − u)/Δτ = F(u⁺) with a pseudo-time step Δτ that grows
+  by switched evolution relaxation until the method is pure Newton with quadratic convergence.
+  Pseudo-time, not physical time: the answer is the root of the same equations. Fallbacks, in
+  order: damped Newton from where the continuation got to, continuation with gentler Δτ growth,
+  and a homotopy in the load from a light load.
 """
 from __future__ import annotations
 
