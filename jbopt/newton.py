@@ -36,7 +36,6 @@ def newton(fun, u0, *, tol=1e-9, max_iter=80, step_limit=None, names=None) -> Ne
     u = np.array(u0, float)
     r, J = fun(u)
     scale = 1.0 / np.maximum(abs(J).max(axis=1).toarray().ravel(), 1e-300)
-    worst = np.inf
     for it in range(1, max_iter + 1):
         try:
             du = spl.splu(J.tocsc()).solve(-r)
@@ -60,11 +59,15 @@ def newton(fun, u0, *, tol=1e-9, max_iter=80, step_limit=None, names=None) -> Ne
         worst = float(np.abs(scale * r).max())
         if worst < tol:
             return NewtonResult(u, it, worst)
-    k = int(np.argmax(np.abs(scale * r)))
+    raise _not_converged(max_iter, scale * r, names, u)
+
+
+def _not_converged(max_iter, scaled_residual, names, u) -> NewtonError:
+    k = int(np.argmax(np.abs(scaled_residual)))
     where = names(k) if names else f"equation {k}"
-    raise NewtonError(
-        f"Newton: no convergence in {max_iter} iterations, scaled residual {worst:.3g}, "
-        f"worst at {where}", u)
+    return NewtonError(
+        f"Newton: no convergence in {max_iter} iterations, scaled residual "
+        f"{np.abs(scaled_residual).max():.3g}, worst at {where}", u)
 
 
 def pseudo_transient_newton(fun, u0, mass, *, dt0=1e-4, tol=1e-9, max_iter=200,
@@ -108,8 +111,4 @@ def pseudo_transient_newton(fun, u0, mass, *, dt0=1e-4, tol=1e-9, max_iter=200,
         worst = float(np.abs(scale * F).max())
         if worst < tol:
             return NewtonResult(u, it, worst)
-    k = int(np.argmax(np.abs(scale * F)))
-    where = names(k) if names else f"equation {k}"
-    raise NewtonError(
-        f"Newton: no convergence in {max_iter} iterations, scaled residual "
-        f"{np.abs(scale * F).max():.3g}, worst at {where}", u)
+    raise _not_converged(max_iter, scale * F, names, u)
