@@ -24,8 +24,11 @@ from scipy.optimize import brentq
 
 from jbopt.laws import contact as gt
 from jbopt.laws import flow_factors as pc
-from jbopt.model import N_RING
+from jbopt.model import N_RING, T_REF
 from jbopt.newton import NewtonError, newton, pseudo_transient_newton
+
+
+STEADY_MOBILITY_TIME = 1e-3  # s: pseudo-time scale of the shaft in the steady continuation
 
 
 class EquilibriumError(RuntimeError):
@@ -119,7 +122,10 @@ def _steady_function(model):
         p = ca.MX.sym("p", L.n_p)
         x = ca.vertcat(u[:nf + 2], ca.MX.zeros(2), w, ca.MX.zeros(2))
         ode, alg = model.residual(x, u[nf + 2:], p, 0)
-        res = ca.vertcat(ode[L.film], ode[L.velocity], alg)
+        # force rows as the pseudo-dynamics of the shaft position in the continuation: an
+        # overdamped shaft with mobility 1 ms/(c·m), independent of the velocity scaling T_REF
+        # of the DAE (whose tiny value would make the shaft crawl in pseudo-time)
+        res = ca.vertcat(ode[L.film], (STEADY_MOBILITY_TIME / T_REF) * ode[L.velocity], alg)
         model._cache[key] = ca.Function("steady", [u, w, p], [res, ca.jacobian(res, u)])
     return model._cache[key]
 
