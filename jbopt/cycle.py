@@ -16,7 +16,7 @@ from __future__ import annotations
 import contextlib
 import os
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -108,7 +108,7 @@ def segment_integrator(model: BearingModel, n_out: int):
     return model._cache[key]
 
 
-def _chunks(seg: Segment, phase_index: int) -> list[tuple[float, float, int]]:
+def _chunks(seg: Segment) -> list[tuple[float, float, int]]:
     """(τ_a, τ_b, n_out) pieces: speed ramps are sampled densely near zero speed."""
     ramp = seg.accel_start != 0 or seg.accel_end != 0 or seg.torque_driven
     if not ramp:
@@ -139,7 +139,7 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     wear = np.zeros(model.grid.n_cells) if wear_depth is None else np.asarray(wear_depth, float)
     if wear.shape != (model.grid.n_cells,):
         raise ValueError(f"wear_depth: shape {wear.shape}, expected ({model.grid.n_cells},)")
-    for n_out in {n for seg in segments for (_, _, n) in _chunks(seg, 0)}:
+    for n_out in {n for seg in segments for (_, _, n) in _chunks(seg)}:
         segment_integrator(model, n_out)  # IDAS setup (symbolic Jacobian) counts as build
     build_time = time.perf_counter() - wall0
     x, z = rest_equilibrium(model, wear_depth=wear)
@@ -151,7 +151,7 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     idas_keys = {"n_steps": "nsteps", "n_residual_evals": "nfevals", "n_jacobian_evals": "nlinsetups",
                  "n_error_test_fails": "netfails", "n_newton_iters": "nniters"}
     t, qacc = 0.0, np.zeros(L.n_q)
-    pieces = [(seg, piece) for seg in segments for piece in _chunks(seg, 0)]
+    pieces = [(seg, piece) for seg in segments for piece in _chunks(seg)]
     bar = None
     if progress:
         from tqdm import tqdm  # plain text bar: tqdm.auto warns in Jupyter without ipywidgets

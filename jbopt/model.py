@@ -189,9 +189,8 @@ class Layout:
 class BearingModel:
     """The discretised bearing: DAE dict, state layout, output functions (built once)."""
 
-    def __init__(self, problem, grid: tuple[int, int] | None = None, symbolic=ca.MX,
+    def __init__(self, problem, grid: tuple[int, int] | None = None,
                  sum_groups=None, law_table=True):
-        self._sx = symbolic
         # partial sums of the global integrals over groups of rings. Few groups make wide
         # Jacobian rows (more colours, slower Jacobians); many groups make more algebraic rows
         # whose LU fill (IDAS orders [x; z], csparse keeps that order) runs to the end of the
@@ -231,12 +230,12 @@ class BearingModel:
 
     # ------------------------------------------------------------------------------------------
     def _build(self):
-        g, L = self.grid, self.layout
-        c, R = self.clearance, self.radius
-        x = self._sx.sym("x", L.n_x)
-        z = self._sx.sym("z", N_RING * self.sum_groups)
-        p = self._sx.sym("p", L.n_p)
-        tau = self._sx.sym("tau")
+        L = self.layout
+        c = self.clearance
+        x = ca.MX.sym("x", L.n_x)
+        z = ca.MX.sym("z", N_RING * self.sum_groups)
+        p = ca.MX.sym("p", L.n_p)
+        tau = ca.MX.sym("tau")
         self._sym = dict(x=x, z=z, p=p, t=tau)
         par = {name: p[i] for i, name in enumerate(SCALAR_PARAMETERS)}
         wear = p[L.wear_depth]
@@ -244,7 +243,7 @@ class BearingModel:
         omega = w * self.speed_ref
         fields = self.film_fields(x[L.film], q, omega, wear)
         alg, Fz, Mz, Qs, Ql = self.ring_sums(fields, z)
-        W, T = self.load_ref, par["duration"]
+        T = par["duration"]
         load = ca.vertcat(par["load_x"], par["load_y"])
         accel_prescribed = par["accel_start"] + (par["accel_end"] - par["accel_start"]) * tau
         J = self.problem.shaft.polar_inertia
@@ -372,8 +371,8 @@ class BearingModel:
         # oil content and fill ratio of every cell: states in free cells, full film in supply cells
         p_sup = g.supply_pressure[sup]
         theta_sup = 1 + p_sup / beta
-        fill = self._sx.zeros(n)
-        pres = self._sx.zeros(n)
+        fill = ca.MX.zeros(n)
+        pres = ca.MX.zeros(n)
         if pressure_free is None:
             fill_free = c * s_free / hT[free.tolist()]
             fill[free.tolist()] = fill_free

@@ -23,7 +23,6 @@ import numpy as np
 from scipy.optimize import brentq
 
 from jbopt.laws import contact as gt
-from jbopt.laws import flow_factors as pc
 from jbopt.model import N_RING, T_REF
 from jbopt.newton import NewtonError, newton, pseudo_transient_newton
 
@@ -102,8 +101,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
     u = sol.u
     p_free = P * u[:L.n_film]
     q = u[L.n_film:L.n_film + 2]
-    h = model.clearance * (1 - q[0] * np.cos(g.cell_theta) - q[1] * np.sin(g.cell_theta)) + wear
-    hT = np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
+    hT = np.asarray(model.expected_gap(q, wear)).ravel()
     theta = fill_from_pressure(p_free, model.bulk_modulus, model.cavitation_width)
     x0 = np.zeros(L.n_x)
     x0[L.film] = theta * hT[model.state_cells] / model.clearance
@@ -115,7 +113,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
 def _steady_function(model):
     key = ("steady",)
     if key not in model._cache:
-        L, g = model.layout, model.grid
+        L = model.layout
         nf, nz = L.n_film, N_RING * model.sum_groups
         u = ca.MX.sym("u", nf + 2 + nz)
         w = ca.MX.sym("w")
@@ -165,8 +163,7 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
         Newton starts inside its basin."""
         q = eps * np.array([np.cos(psi + load_dir), np.sin(psi + load_dir)])
         th = g.cell_theta
-        h = c * (1 - q[0] * np.cos(th) - q[1] * np.sin(th)) + wear
-        hT = h if model.smooth else np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
+        hT = np.asarray(model.expected_gap(q, wear)).ravel()
         ang = psi + load_dir  # angle of the minimum film
         dhdx = c * eps * np.sin(th - ang) / model.radius
         y = np.tile(g.y, g.circumferential)
@@ -241,10 +238,9 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
     return u, total
 
 
-def model_state_from_steady(model, u, omega, wear_depth=None):
-    """The DAE state x of a steady solution u = [ξ, q, z]."""
+def model_state_from_steady(model, u, omega):
+    """The DAE state x of a steady solution u = [s, q, z]."""
     L = model.layout
-    wear = np.zeros(model.grid.n_cells) if wear_depth is None else wear_depth
     return np.concatenate([u[:L.n_film + 2], [0, 0, omega / model.speed_ref, 0, 0]])
 
 
