@@ -374,7 +374,7 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
 
     Infeasible requests raise ValueError before Ipopt (see :func:`check_feasible`).
     """
-    wall0, cpu0 = time.perf_counter(), time.process_time()
+    wall0 = time.perf_counter()
     if phase not in PHASES:
         raise ValueError(f"phase = {phase!r}: must be one of {', '.join(PHASES)}")
     if objective not in OBJECTIVES:
