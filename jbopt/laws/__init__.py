@@ -23,7 +23,11 @@ from jbopt.laws.flow_factors import (
     shear_stress_factor_fs_over_H,
 )
 from jbopt.laws.viscosity import (
+    BarusPressureFactor,
+    CarreauShearThinning,
     ConstantViscosity,
+    CrossShearThinning,
+    RoelandsPressureFactor,
     ViscosityLaw,
     VogelViscosity,
 )
@@ -49,4 +53,8 @@ __all__ = [
     "ConstantViscosity",
     "ViscosityLaw",
     "VogelViscosity",
+    "BarusPressureFactor",
+    "RoelandsPressureFactor",
+    "CrossShearThinning",
+    "CarreauShearThinning",
 ]
