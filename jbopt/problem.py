@@ -30,7 +30,18 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-from jbopt.laws.viscosity import ConstantViscosity, VogelViscosity
+from jbopt.laws.viscosity import (
+    ROELANDS_PRESSURE,
+    ROELANDS_VISCOSITY,
+    BarusPressureFactor,
+    CarreauShearThinning,
+    ConstantViscosity,
+    CrossShearThinning,
+    ParameterError,
+    RoelandsPressureFactor,
+    ViscosityLaw,
+    VogelViscosity,
+)
 from jbopt.units import DIMENSIONS, QuantityError, format_quantity, format_value, parse_quantity
 
 __all__ = [
@@ -41,6 +52,8 @@ __all__ = [
 ]
 
 Viscosity = Union[ConstantViscosity, VogelViscosity]
+PressureLaw = Union[BarusPressureFactor, RoelandsPressureFactor]
+ShearLaw = Union[CrossShearThinning, CarreauShearThinning]
 
 #: Lubricant temperature used when a constant viscosity is given without a temperature (40 °C,
 #: the ISO viscosity-grade reference temperature). The Vogel law requires a temperature.
@@ -237,13 +250,18 @@ class Lubricant:
     """Oil: viscosity law, ``temperature`` [K], ``density`` [kg/m³], ``bulk_modulus`` [Pa].
 
     ``temperature=None`` is allowed for a constant viscosity only and becomes
-    :data:`DEFAULT_TEMPERATURE` (313.15 K).
+    :data:`DEFAULT_TEMPERATURE` (313.15 K). Optional ``pressure_law`` (Barus, Roelands) and
+    ``shear_law`` (Cross, Carreau) make the viscosity depend on film pressure and shear rate:
+    :meth:`viscosity_law` composes them; :meth:`dynamic_viscosity` stays the low-shear,
+    ambient-pressure value η(T, 0, 0).
     """
 
     viscosity: Viscosity
     temperature: float | None
     density: float
     bulk_modulus: float
+    pressure_law: PressureLaw | None = None
+    shear_law: ShearLaw | None = None
     _section: ClassVar[str] = "lubricant"
 
     def __post_init__(self):
@@ -288,10 +306,28 @@ class Lubricant:
             raise ProblemError("lubricant.viscosity", eta,
                                f"gives a viscosity that is not positive and finite at "
                                f"{self.temperature:g} K")
+        if self.pressure_law is not None:
+            _instance("lubricant.pressure_law", self.pressure_law,
+                      (BarusPressureFactor, RoelandsPressureFactor),
+                      "None, a BarusPressureFactor or a RoelandsPressureFactor")
+            if isinstance(self.pressure_law, RoelandsPressureFactor) and not (
+                    eta > self.pressure_law.eta_r):
+                raise ProblemError("lubricant.pressure_law", self.pressure_law,
+                                   f"Roelands needs a viscosity above eta_r = "
+                                   f"{self.pressure_law.eta_r:.6g} Pa*s; the lubricant has "
+                                   f"{eta:.6g} Pa*s at {self.temperature:g} K")
+        if self.shear_law is not None:
+            _instance("lubricant.shear_law", self.shear_law,
+                      (CrossShearThinning, CarreauShearThinning),
+                      "None, a CrossShearThinning or a CarreauShearThinning")
 
     def dynamic_viscosity(self) -> float:
-        """Dynamic viscosity [Pa s] at the lubricant temperature."""
+        """Low-shear dynamic viscosity [Pa s] at the lubricant temperature and ambient pressure."""
         return float(self.viscosity.viscosity(self.temperature))
+
+    def viscosity_law(self) -> ViscosityLaw:
+        """η(T, p, γ̇): the temperature law with the pressure and shear laws (those that are set)."""
+        return ViscosityLaw(self.viscosity, self.pressure_law, self.shear_law)
 
 
 @dataclass(frozen=True)
@@ -542,11 +578,28 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
     "lubricant": (
         _Key("viscosity", "viscosity"), _Key("temperature", "temperature", None),
         _Key("density", "density"), _Key("bulk_modulus", "pressure"),
+        _Key("pressure_viscosity", "pressure_viscosity", None),
+        _Key("shear_thinning", "shear_thinning", None),
     ),
     "viscosity.constant": (_Key("law", "str"), _Key("value", "viscosity")),
     "viscosity.vogel": (
         _Key("law", "str"), _Key("a", "viscosity"), _Key("b", "temperature_difference"),
         _Key("c", "temperature"),
+    ),
+    "pressure_viscosity.barus": (_Key("law", "str"), _Key("alpha", "inverse_pressure")),
+    "pressure_viscosity.roelands": (
+        _Key("law", "str"), _Key("z", "dimensionless", None),
+        _Key("alpha", "inverse_pressure", None),
+        _Key("reference_pressure", "pressure", ROELANDS_PRESSURE),
+        _Key("reference_viscosity", "viscosity", ROELANDS_VISCOSITY),
+    ),
+    "shear_thinning.cross": (
+        _Key("law", "str"), _Key("time_constant", "time"), _Key("exponent", "dimensionless"),
+        _Key("high_shear_ratio", "dimensionless", 0.0),
+    ),
+    "shear_thinning.carreau": (
+        _Key("law", "str"), _Key("time_constant", "time"), _Key("exponent", "dimensionless"),
+        _Key("high_shear_ratio", "dimensionless", 0.0),
     ),
     "surfaces": (_Key("shell", "table"), _Key("shaft", "table")),
     "surface": (
@@ -574,6 +627,13 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
     ),
 }
 _VISCOSITY_LAWS = ("constant", "vogel")
+_PRESSURE_LAWS = {"barus": BarusPressureFactor, "roelands": RoelandsPressureFactor}
+_SHEAR_LAWS = {"cross": CrossShearThinning, "carreau": CarreauShearThinning}
+#: problem-file key of each law parameter (dataclass field -> key)
+_LAW_KEYS = {"alpha": "alpha", "z": "z", "p_r": "reference_pressure",
+             "eta_r": "reference_viscosity", "eta0": "alpha", "lambda_": "time_constant",
+             "m": "exponent", "n": "exponent", "eta_inf_ratio": "high_shear_ratio"}
+_LAW_TABLES = ("viscosity", "pressure_viscosity", "shear_thinning")
 
 
 class _Reader:
@@ -616,6 +676,10 @@ class _Reader:
             "str": "a string", "int": "an integer", "table": f"a [{k.name}] table",
             "viscosity": 'a viscosity, e.g. "10 mPa*s", or { law = "vogel", a = ..., b = ..., '
                          "c = ... }",
+            "pressure_viscosity": '{ law = "barus", alpha = "2e-8 1/Pa" } or '
+                                  '{ law = "roelands", z = 0.6 }',
+            "shear_thinning": '{ law = "cross" or "carreau", time_constant = "1e-6 s", '
+                              "exponent = 0.8 }",
             "supply": "[[bearing.supply]] tables",
         }[k.kind]
 
@@ -694,10 +758,66 @@ class _Reader:
     def lubricant(self, value) -> Lubricant:
         raw = self.table(value, "lubricant", "lubricant")
         kwargs = {k.name: self.scalar(raw[k.name], f"lubricant.{k.name}", k.kind)
-                  for k in _SPEC["lubricant"] if k.name in raw and k.kind != "viscosity"}
+                  for k in _SPEC["lubricant"] if k.name in raw and k.kind not in _LAW_TABLES}
         kwargs.setdefault("temperature", None)
         kwargs["viscosity"] = self.viscosity(raw["viscosity"])
+        if "shear_thinning" in raw:
+            kwargs["shear_law"] = self.law_table(raw["shear_thinning"], "shear_thinning",
+                                                 _SHEAR_LAWS)
+        lub = self.build(Lubricant, kwargs, "lubricant")
+        if "pressure_viscosity" not in raw:
+            return lub
+        # the Roelands law given by alpha needs the viscosity at ambient pressure
+        kwargs["pressure_law"] = self.law_table(raw["pressure_viscosity"], "pressure_viscosity",
+                                                _PRESSURE_LAWS, eta0=lub.dynamic_viscosity())
         return self.build(Lubricant, kwargs, "lubricant")
+
+    def law_table(self, value, name, laws, eta0=None):
+        """A pressure-viscosity or shear-thinning law from its inline table."""
+        path = f"lubricant.{name}"
+        names = ", ".join(repr(k) for k in laws)
+        if not isinstance(value, dict):
+            raise self.error(path, value, f"must be a table {{ law = ..., ... }} with law one "
+                             f"of {names}")
+        law = value.get("law", _REQUIRED)
+        if law is _REQUIRED:
+            raise self.error(f"{path}.law", None, f"required: one of {names}", missing=True)
+        if law not in laws:
+            raise self.error(f"{path}.law", law, f"must be one of {names}")
+        kw = self.fields(value, path, f"{name}.{law}")
+        del kw["law"]
+        cls = laws[law]
+        if cls is RoelandsPressureFactor:
+            if "z" not in kw and "alpha" not in kw:
+                raise self.error(f"{path}.z", None, "required: the Roelands pressure-viscosity "
+                                 'index, e.g. 0.6 (or alpha instead, e.g. "2e-8 1/Pa")',
+                                 missing=True)
+            if "z" in kw and "alpha" in kw:
+                raise self.error(f"{path}.alpha", value["alpha"], "give either z or alpha for "
+                                 "a Roelands law, not both")
+            args = dict(p_r=kw.get("reference_pressure", ROELANDS_PRESSURE),
+                        eta_r=kw.get("reference_viscosity", ROELANDS_VISCOSITY))
+            make = ((lambda: cls(z=kw["z"], **args)) if "z" in kw
+                    else (lambda: cls.from_alpha(kw["alpha"], eta0, **args)))
+        elif cls is BarusPressureFactor:
+            make = lambda: cls(alpha=kw["alpha"])  # noqa: E731
+        else:
+            make = lambda: cls(kw["time_constant"], kw["exponent"],  # noqa: E731
+                               kw.get("high_shear_ratio", 0.0))
+        try:
+            return make()
+        except ParameterError as exc:
+            key = f"{path}.{_LAW_KEYS.get(exc.name, exc.name)}"
+            accepted = f"must be {exc.accepted}"
+            if exc.name in ("eta0", "z") and "alpha" in kw:  # Z = α·p_r/ln(η₀/η_r) failed
+                key = f"{path}.alpha"
+                g = math.log(eta0) - math.log(args["eta_r"])
+                accepted = (f"gives the Roelands index Z = alpha·p_r/ln(eta0/eta_r) = "
+                            f"{exc.value!r} at eta0 = {eta0:.6g} Pa*s; Z must be in (0, 2]")
+                if g > 0:
+                    accepted += f", i.e. alpha in (0, {2 * g / args['p_r']:.6g}] 1/Pa"
+            found, raw = _lookup(self.doc, key)
+            raise self.error(key, raw if found else exc.value, accepted) from None
 
     def viscosity(self, value):
         path = "lubricant.viscosity"
@@ -809,6 +929,27 @@ def _viscosity_toml(law) -> str:
     raise TypeError(f"cannot write viscosity law {type(law).__name__}")  # pragma: no cover
 
 
+def _pressure_law_toml(law) -> str:
+    if isinstance(law, BarusPressureFactor):
+        return f'{{ law = "barus", alpha = {_toml_value(law.alpha, "inverse_pressure")} }}'
+    if isinstance(law, RoelandsPressureFactor):
+        extra = ""
+        if law.p_r != ROELANDS_PRESSURE:
+            extra += f", reference_pressure = {_toml_value(law.p_r, 'pressure')}"
+        if law.eta_r != ROELANDS_VISCOSITY:
+            extra += f", reference_viscosity = {_toml_value(law.eta_r, 'viscosity')}"
+        return f'{{ law = "roelands", z = {_toml_value(law.z, "dimensionless")}{extra} }}'
+    raise TypeError(f"cannot write pressure law {type(law).__name__}")  # pragma: no cover
+
+
+def _shear_law_toml(law) -> str:
+    name, exponent = (("cross", law.m) if isinstance(law, CrossShearThinning)
+                      else ("carreau", law.n))
+    return (f'{{ law = "{name}", time_constant = {_toml_value(law.lambda_, "time")}, '
+            f"exponent = {_toml_value(exponent, 'dimensionless')}, "
+            f"high_shear_ratio = {_toml_value(law.eta_inf_ratio, 'dimensionless')} }}")
+
+
 def problem_to_toml(problem: Problem) -> str:
     """The problem as a TOML file: SI units, floats in repr precision (round trip is exact)."""
     out = [
@@ -822,7 +963,11 @@ def problem_to_toml(problem: Problem) -> str:
         out += ["", "[[bearing.supply]]", *_section_lines(s, "supply")]
     lub = problem.lubricant
     out += ["", "[lubricant]", f"viscosity = {_viscosity_toml(lub.viscosity)}",
-            *_section_lines(lub, "lubricant", skip=("viscosity",))]
+            *_section_lines(lub, "lubricant", skip=_LAW_TABLES)]
+    if lub.pressure_law is not None:
+        out.append(f"pressure_viscosity = {_pressure_law_toml(lub.pressure_law)}")
+    if lub.shear_law is not None:
+        out.append(f"shear_thinning = {_shear_law_toml(lub.shear_law)}")
     for name in ("shell", "shaft"):
         out += ["", f"[surfaces.{name}]", *_section_lines(getattr(problem.surfaces, name),
                                                            "surface")]

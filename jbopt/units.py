@@ -54,6 +54,10 @@ DIMENSIONS: dict[str, Dimension] = {
     for d in (
         Dimension("length", "[length]", "m", "a length", '"24 um"'),
         Dimension("pressure", "[pressure]", "Pa", "a pressure", '"0.05 MPa"'),
+        Dimension(
+            "inverse_pressure", "1/[pressure]", "1/Pa", "a pressure-viscosity coefficient",
+            '"2e-8 1/Pa"',
+        ),
         Dimension("viscosity", "[viscosity]", "Pa*s", "a dynamic viscosity", '"10 mPa*s"'),
         Dimension("temperature", "[temperature]", "K", "an (absolute) temperature", '"90 degC"'),
         Dimension(

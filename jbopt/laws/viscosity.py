@@ -28,6 +28,7 @@ import numpy as np
 from jbopt.laws import _backend as bk
 
 __all__ = [
+    "ParameterError",
     "TemperatureViscosity",
     "PressureViscosityFactor",
     "ShearThinning",
@@ -68,9 +69,17 @@ class ShearThinning(Protocol):
     def apparent_viscosity(self, eta, shear_rate, temperature): ...
 
 
+class ParameterError(ValueError):
+    """A law parameter out of range; ``name`` (the field), ``value`` and ``accepted`` (range)."""
+
+    def __init__(self, name: str, value, accepted: str):
+        self.name, self.value, self.accepted = name, value, accepted
+        super().__init__(f"{name} = {value!r} is out of range: expected a finite value {accepted}")
+
+
 def _check(name: str, value, ok: bool, accepted: str) -> None:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and ok):
-        raise ValueError(f"{name} = {value!r} is out of range: expected a finite value {accepted}")
+        raise ParameterError(name, value, accepted)
 
 
 @dataclass(frozen=True)
@@ -295,8 +304,7 @@ class RoelandsPressureFactor:
         _check_number("eta0", eta0, lambda e: e > eta_r, f"> eta_r = {eta_r:.6g} Pa·s")
         _check_number("p_r", p_r, lambda p: p > 0, "> 0 Pa")
         z = alpha * p_r / (math.log(eta0) - math.log(eta_r))
-        _check_number("z", z, lambda v: 0 < v <= 2,
-                      f"in (0, 2] (from alpha = {alpha!r} 1/Pa at eta0 = {eta0!r} Pa·s)")
+        _check_number("z", z, lambda v: 0 < v <= 2, "in (0, 2]")
         return cls(z=z, p_r=p_r, eta_r=eta_r)
 
 
