@@ -207,7 +207,13 @@ class BearingModel:
         self.radius = g.radius
         self.speed_ref = problem.cycle.top_speed
         self.load_ref = sh.load
-        self.viscosity = lub.dynamic_viscosity()
+        self.viscosity = lub.dynamic_viscosity()  # low-shear, ambient-pressure η(T, 0, 0)
+        self.temperature = lub.temperature
+        # η(T, p, γ̇) per cell when a pressure or shear law is set, else None (scalar η, the
+        # same expressions as without these laws)
+        self.viscosity_law = (lub.viscosity_law() if (
+            getattr(lub, "pressure_law", None) is not None
+            or getattr(lub, "shear_law", None) is not None) else None)
         self.bulk_modulus = lub.bulk_modulus
         self.cavitation_width = problem.solver.cavitation_width
         self.friction_speed = problem.solver.friction_regularisation_speed
@@ -392,6 +398,12 @@ class BearingModel:
         south = np.maximum(j - 1, 0) + i * na
         top, bottom = _mask(j == na - 1), _mask(j == 0)
         dx, dy = g.dx, g.dy
+        if self.viscosity_law is not None:
+            # apparent viscosity of every cell at its film pressure and its Couette shear rate
+            # |U|/h_T (|U| smoothed by the friction regularisation speed, so γ̇ > 0 also at
+            # rest); used in the Poiseuille coefficients and the Couette shear (docs/laws.md)
+            shear_rate = ca.sqrt(U**2 + self.friction_speed**2) / hT
+            eta = self.viscosity_law.viscosity(self.temperature, pres, shear_rate)
         Gx = phx * hT**3 / (12 * eta)
         Gy = phy * hT**3 / (12 * eta)
         # circumferential flux through the east face of every cell

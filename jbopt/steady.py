@@ -145,6 +145,24 @@ def _ocvirk_guess(model, omega, load):
     return eps, psi
 
 
+def _newtonian_model(model):
+    """The same model with the low-shear, ambient-pressure viscosity (no pressure or shear
+    law); built once per model."""
+    key = ("newtonian",)
+    if key not in model._cache:
+        import dataclasses
+
+        from jbopt.model import BearingModel
+
+        prob = model.problem
+        lub = dataclasses.replace(prob.lubricant, pressure_law=None, shear_law=None)
+        g = model.grid
+        model._cache[key] = BearingModel(
+            dataclasses.replace(prob, lubricant=lub), (g.circumferential, g.axial),
+            sum_groups=model.sum_groups, law_table=model.law_table is not None)
+    return model._cache[key]
+
+
 def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
     """Newton on the steady discretised equations; returns (x, z, iterations)."""
     L, g = model.layout, model.grid
@@ -210,6 +228,17 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
             sol = attempt(1.0, guess)
             return sol.u, sol.iterations
         except NewtonError:
+            pass
+    elif getattr(model, "viscosity_law", None) is not None:
+        # pressure- or shear-dependent viscosity: start from the Newtonian solution (the same
+        # states). A cold start can stall: with a piezoviscous law the Poiseuille outflow of a
+        # cell, ∝ p·exp(−α·p), falls again above p = 1/α, so a cell overfilled by a trial step
+        # drains ever slower.
+        try:
+            base, base_iters = solve_steady(_newtonian_model(model), omega, load, wear_depth)
+            sol = attempt(1.0, base)
+            return sol.u, base_iters + sol.iterations
+        except (NewtonError, EquilibriumError):
             pass
     eps, psi = _ocvirk_guess(model, omega, wmag)
     try:

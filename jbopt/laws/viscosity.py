@@ -41,6 +41,7 @@ __all__ = [
     "CarreauShearThinning",
     "ROELANDS_PRESSURE",
     "ROELANDS_VISCOSITY",
+    "MAX_LOG_FACTOR",
 ]
 
 
@@ -209,6 +210,19 @@ def _check_array(name: str, x, ok, accepted: str, unit: str) -> None:
 # ----------------------------------------------------------------------------------------------
 # pressure-viscosity factors η(T, p)/η(T, 0)
 # ----------------------------------------------------------------------------------------------
+#: Symbolic guard of both pressure laws: ln(η/η₀) is clamped to ≤ this (a factor ≤ 2.4e17), only
+#: so that a solver's trial step with an absurd pressure (the film pressure of an overfilled cell
+#: grows with the bulk modulus, GPa per unit of excess fill) keeps the residual finite. Physical
+#: film pressures give exponents of a few units (α·p = 2 at 100 MPa, α = 2e-8 1/Pa).
+MAX_LOG_FACTOR = 40.0
+
+
+def _exp_guarded(exponent):
+    if bk.is_casadi(exponent):
+        return bk.exp(bk.fmin(exponent, MAX_LOG_FACTOR))
+    return bk.exp(exponent)
+
+
 #: Roelands' constants: reference pressure p_r = 1.96e8 Pa and reference viscosity
 #: η_r = exp(−9.67) = 6.31e-5 Pa·s, the form ln(η/η₀) = (ln η₀ + 9.67)·((1 + p/p_r)^Z − 1).
 ROELANDS_PRESSURE = 1.96e8
@@ -221,7 +235,8 @@ class BarusPressureFactor:
 
     alpha: pressure-viscosity coefficient, 1/Pa, ≥ 0 (0: no pressure dependence); mineral oils
     1e-8 ... 3e-8 1/Pa. The exact formula is used for every pressure, also negative gauge
-    pressures (a solver trial step): there it is < 1, positive and smooth, so no guard is needed.
+    pressures (a solver trial step): there it is < 1, positive and smooth. Symbolic
+    evaluation clamps α·p to ≤ :data:`MAX_LOG_FACTOR` (trial steps only, see there).
     """
 
     alpha: float
@@ -231,7 +246,7 @@ class BarusPressureFactor:
 
     def factor(self, pressure, temperature=None, eta0=None):
         if bk.is_casadi(pressure):
-            return bk.exp(self.alpha * pressure)
+            return _exp_guarded(self.alpha * pressure)
         p = np.asarray(pressure, dtype=float)
         _check_array("pressure", p, lambda x: np.ones_like(x, bool), "a finite pressure", "Pa")
         return np.exp(self.alpha * p)
@@ -251,7 +266,8 @@ class RoelandsPressureFactor:
 
     Negative gauge pressures: the exact formula holds for −p_r < p < 0 (factor < 1). It is
     undefined for p ≤ −p_r: numbers raise ValueError there; symbolically 1 + p/p_r is clamped
-    to ≥ 1e-6 only to keep the expression finite (the model's film pressure is ≥ 0 anyway).
+    to ≥ 1e-6 only to keep the expression finite (the model's film pressure is ≥ 0 anyway),
+    and ln(η/η₀) to ≤ :data:`MAX_LOG_FACTOR` as for Barus.
     """
 
     z: float
@@ -287,7 +303,7 @@ class RoelandsPressureFactor:
                          f"a pressure > -p_r = {-self.p_r:.6g} Pa (Roelands is undefined below)",
                          "Pa")
             base = 1 + p / self.p_r
-        return bk.exp(g * (bk.exp(self.z * bk.log(base)) - 1))
+        return _exp_guarded(g * (bk.exp(self.z * bk.log(base)) - 1))
 
     def alpha(self, eta0: float) -> float:
         """The Barus-equivalent initial slope d ln η/dp at p = 0: Z·ln(η₀/η_r)/p_r (1/Pa)."""
