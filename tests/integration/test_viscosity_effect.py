@@ -150,3 +150,25 @@ def test_carreau_thins_the_film_and_lowers_friction(rig, newtonian):
     at_mean = 1 - float(law.apparent_viscosity(1.0, n["U"] / n["c"]))            # 15 %
     at_hmin = 1 - float(law.apparent_viscosity(1.0, n["U"] / sN.min_film_thickness))  # 52 %
     assert at_mean < drop < at_hmin
+
+
+def test_start_stop_cycle(rig):
+    from jbopt.cycle import simulate_cycle
+
+    # Newtonian: the cycle of the main branch at 58c98f3, bit for bit
+    ref = simulate_cycle(rig, grid=(16, 4)).summary
+    assert ref["friction_energy"] == 100.58511077242663
+    assert ref["wear_volume"] == 2.531954843641601e-14
+    assert ref["lift_off_speed"] == 437.3097686564329
+    # piezoviscous: a cycle from rest to rest completes, lifts off earlier and wears less;
+    # shear thinning: lifts off later, wears more, dissipates less
+    out = {}
+    for name, laws in (("barus", dict(pressure_law=BarusPressureFactor(ALPHA))),
+                       ("carreau", dict(shear_law=CarreauShearThinning(LAMBDA, N)))):
+        lub = dataclasses.replace(rig.lubricant, **laws)
+        out[name] = simulate_cycle(dataclasses.replace(rig, lubricant=lub), grid=(16, 4)).summary
+        assert out[name]["complete"]
+        assert out[name]["mass_balance_error"] < 1e-12
+    assert out["barus"]["lift_off_speed"] < ref["lift_off_speed"] < out["carreau"]["lift_off_speed"]
+    assert out["barus"]["wear_volume"] < ref["wear_volume"] < out["carreau"]["wear_volume"]
+    assert out["carreau"]["friction_energy"] < ref["friction_energy"] < out["barus"]["friction_energy"]
