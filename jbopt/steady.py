@@ -229,7 +229,7 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
             return sol.u, sol.iterations
         except NewtonError:
             pass
-    elif getattr(model, "viscosity_law", None) is not None:
+    if getattr(model, "viscosity_law", None) is not None:
         # pressure- or shear-dependent viscosity: start from the Newtonian solution (the same
         # states). A cold start can stall: with a piezoviscous law the Poiseuille outflow of a
         # cell, ∝ p·exp(−α·p), falls again above p = 1/α, so a cell overfilled by a trial step

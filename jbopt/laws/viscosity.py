@@ -248,7 +248,7 @@ class BarusPressureFactor:
         if bk.is_casadi(pressure):
             return _exp_guarded(self.alpha * pressure)
         p = np.asarray(pressure, dtype=float)
-        _check_array("pressure", p, lambda x: np.ones_like(x, bool), "a finite pressure", "Pa")
+        _check_array("pressure", p, np.isfinite, "a finite pressure", "Pa")
         return np.exp(self.alpha * p)
 
 
