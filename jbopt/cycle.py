@@ -7,9 +7,11 @@ accelerations as parameters, so a different ramp is a different parameter vector
 model. Segments are split into chunks for progress reports and output sampling; the state and the
 quadratures are carried across exactly.
 
-The trapezoidal cycle of a problem file: ramp_up (0 → top speed, constant acceleration), hold,
-ramp_down (top speed → 0), rest (shaft settles on its squeeze film). "Start-up" wear is the wear
-before ramp_down begins, "stopping" wear the rest.
+A problem file gives the cycle as explicit ``[[cycle.segments]]`` (run as they are; see
+:func:`problem_segments` and :func:`with_segments`) or as the trapezoid: ramp_up (0 → top speed,
+constant acceleration), hold, ramp_down (top speed → 0), rest (shaft settles on its squeeze
+film). "Start-up" wear is the wear before ramp_down begins (segments: of the "start-up" ones),
+"stopping" wear the rest.
 """
 from __future__ import annotations
 
@@ -71,6 +73,35 @@ def trapezoidal_segments(cycle) -> tuple[Segment, ...]:
     return tuple(segs)
 
 
+def problem_segments(cycle) -> tuple[Segment, ...]:
+    """The Segments a problem's [cycle] table describes: its ``[[cycle.segments]]`` as given, or
+    (none given) :func:`trapezoidal_segments`. What :func:`simulate_cycle` runs by default."""
+    if not cycle.segments:
+        return trapezoidal_segments(cycle)
+    return tuple(
+        Segment(s.duration, drive_torque=s.drive_torque, torque_driven=True, phase=s.phase)
+        if s.torque_driven else
+        Segment(s.duration, s.acceleration_start, s.acceleration_end, phase=s.phase)
+        for s in cycle.segments)
+
+
+def with_segments(problem, segments):
+    """A copy of ``problem`` whose cycle is ``segments`` (jbopt.cycle.Segment), written as
+    ``[[cycle.segments]]``: save_problem() of it is a file ``jbopt simulate`` runs as is.
+    top_speed and drive_torque_limit are kept; ramp_up ... rest follow from the segments. The
+    problem's checks apply (a ProblemError if the profile reverses the shaft, ...)."""
+    from jbopt.problem import Cycle, CycleSegment
+
+    recs = []
+    for s in segments:
+        if s.torque_driven:
+            recs.append(CycleSegment(s.duration, drive_torque=s.drive_torque, phase=s.phase))
+        else:
+            recs.append(CycleSegment(s.duration, s.accel_start, s.accel_end, phase=s.phase))
+    c = problem.cycle
+    return replace(problem, cycle=Cycle.from_segments(c.top_speed, c.drive_torque_limit, recs))
+
+
 @contextlib.contextmanager
 def _quiet_stdout():
     """Keep native solver banners (MUMPS prints on setup) out of the user's output."""
@@ -125,14 +156,14 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     """Integrate one start–stop cycle with IDAS from the shaft at rest.
 
     ``grid=(circumferential, axial)`` overrides the problem's grid; ``segments`` overrides the
-    problem's trapezoidal cycle; ``wear_depth`` is the shell wear field (flat, m) of a worn shell.
+    problem's cycle (default :func:`problem_segments`: its [[cycle.segments]], else the trapezoid); ``wear_depth`` is the shell wear field (flat, m) of a worn shell.
     Returns a :class:`jbopt.results.CycleResult`; on a solver failure raises :class:`CycleError`
     whose ``partial`` holds everything computed up to then.
     """
     cpu0, wall0 = time.process_time(), time.perf_counter()
     if model is None:
         model = BearingModel(problem, grid)
-    segments = trapezoidal_segments(problem.cycle) if segments is None else tuple(segments)
+    segments = problem_segments(problem.cycle) if segments is None else tuple(segments)
     if not segments:
         raise ValueError("segments: at least one segment is needed")
     L = model.layout

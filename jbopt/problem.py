@@ -383,32 +383,201 @@ class Shaft:
         _positive(self, "load", "force", "N")
 
 
+#: Angular accelerations of [[cycle.segments]] (registered here, next to the only keys using it).
+DIMENSIONS.setdefault("angular_acceleration", dataclasses.replace(
+    DIMENSIONS["angular_speed"], name="angular_acceleration", dimensionality="1/[time]**2",
+    si_unit="rad/s^2", noun="an angular acceleration", example='"1800 rad/s^2"'))
+SEGMENT_PHASES = ("start-up", "stopping")
+#: A prescribed profile may end a segment this far below zero speed (×top_speed) before it counts
+#: as a reversal: rounding of hand-written decimals and the optimiser's constraint tolerance.
+SEGMENT_REVERSAL_TOL = 1e-3
+
+
+@dataclass(frozen=True)
+class CycleSegment:
+    """One segment of an explicit cycle (``[[cycle.segments]]``), SI: s, rad/s², N m.
+
+    Prescribed speed (``drive_torque is None``): the acceleration varies linearly in time from
+    ``acceleration_start`` to ``acceleration_end`` (default: = ``acceleration_start``, constant).
+    Torque-driven (``drive_torque`` given): J dω/dt = drive_torque − M_f; the accelerations must
+    be left at 0. ``phase`` ("start-up" or "stopping"; None: inferred by :class:`Cycle`) says
+    which wear total the segment adds to. Mirrors :class:`jbopt.cycle.Segment`.
+    """
+
+    duration: float
+    acceleration_start: float = 0.0
+    acceleration_end: float | None = None
+    drive_torque: float | None = None
+    phase: str | None = None
+    _section: ClassVar[str] = "segment"
+
+    def __post_init__(self):
+        _positive(self, "duration", "time", "s")
+        _number(self, "acceleration_start", "an angular acceleration", "rad/s^2")
+        if self.acceleration_end is None:
+            object.__setattr__(self, "acceleration_end", self.acceleration_start)
+        _number(self, "acceleration_end", "an angular acceleration", "rad/s^2")
+        if self.drive_torque is not None:
+            _number(self, "drive_torque", "a drive torque (any sign)", "N*m")
+            for name in ("acceleration_start", "acceleration_end"):
+                if getattr(self, name) != 0.0:
+                    raise ProblemError(f"{self._section}.{name}", getattr(self, name),
+                                       "cannot be combined with drive_torque: a segment is "
+                                       "either prescribed-speed (accelerations) or torque-driven")
+        if self.phase is not None and self.phase not in SEGMENT_PHASES:
+            raise ProblemError(f"{self._section}.phase", self.phase,
+                               f"must be one of {', '.join(repr(p) for p in SEGMENT_PHASES)}")
+
+    @property
+    def torque_driven(self) -> bool:
+        return self.drive_torque is not None
+
+    @property
+    def speed_change(self) -> float | None:
+        """ω_end − ω_start [rad/s] of a prescribed segment; None if torque-driven."""
+        if self.torque_driven:
+            return None
+        return 0.5 * self.duration * (self.acceleration_start + self.acceleration_end)
+
+    @property
+    def constant_speed(self) -> bool:
+        return not self.torque_driven and self.acceleration_start == self.acceleration_end == 0.0
+
+    @property
+    def decelerates(self) -> bool:
+        """True if the speed falls somewhere in the segment (or a torque drive ≤ 0 lets it)."""
+        if self.torque_driven:
+            return self.drive_torque <= 0.0
+        return self.acceleration_start < 0.0 or self.acceleration_end < 0.0
+
+
+def _trapezoid_of(segments) -> tuple[float, float, float, float]:
+    """(ramp_up, hold, ramp_down, rest) summarising explicit segments: per phase, the trailing
+    constant-speed segments are the hold (start-up) or the rest (stopping), the others the ramp."""
+    out = []
+    for phase in SEGMENT_PHASES:
+        segs = [s for s in segments if s.phase == phase]
+        n = len(segs)
+        while n and segs[n - 1].constant_speed:
+            n -= 1
+        out += [math.fsum(s.duration for s in segs[:n]), math.fsum(s.duration for s in segs[n:])]
+    return out[0], out[1], out[2], out[3]
+
+
 @dataclass(frozen=True)
 class Cycle:
     """One start–stop cycle: ramp up to ``top_speed`` [rad/s] in ``ramp_up`` [s], ``hold``,
     ramp down in ``ramp_down``, ``rest``; the drive torque is limited to ``drive_torque_limit``
-    [N m]."""
+    [N m].
+
+    ``segments`` (a tuple of :class:`CycleSegment`, default empty): when given they ARE the cycle
+    that is simulated, and ``ramp_up``, ``hold``, ``ramp_down``, ``rest`` are derived from them
+    (pass None, or values that agree): per phase the trailing constant-speed segments are the
+    hold / rest, the rest of the phase the ramp. Segment phases left None are inferred: stopping
+    from the first segment in which the speed falls. :meth:`from_segments` builds one.
+    """
 
     top_speed: float
-    ramp_up: float
-    hold: float
-    ramp_down: float
-    rest: float
+    ramp_up: float | None
+    hold: float | None
+    ramp_down: float | None
+    rest: float | None
     drive_torque_limit: float
+    segments: tuple[CycleSegment, ...] = ()
     _section: ClassVar[str] = "cycle"
 
     def __post_init__(self):
         _positive(self, "top_speed", "angular speed", "rad/s")
-        for name in ("ramp_up", "hold", "ramp_down", "rest"):
+        if self.segments:
+            self._check_segments()
+        names = ("ramp_up", "hold", "ramp_down", "rest")
+        for name in names:
+            if getattr(self, name) is None:
+                raise ProblemError(f"cycle.{name}", None, 'required: a time, e.g. "0.5 s" (or '
+                                   "give the cycle as [[cycle.segments]])", missing=True)
             _non_negative(self, name, "time", "s")
         if self.ramp_up + self.hold + self.ramp_down <= 0.0:
             raise ProblemError("cycle.ramp_up", self.ramp_up,
                                "ramp_up + hold + ramp_down must be > 0 s (the shaft must turn)")
         _positive(self, "drive_torque_limit", "torque", "N*m")
 
+    @classmethod
+    def from_segments(cls, top_speed, drive_torque_limit, segments) -> "Cycle":
+        """A cycle given by its segments (ramp_up ... rest derived)."""
+        return cls(top_speed, None, None, None, None, drive_torque_limit, tuple(segments))
+
+    def _check_segments(self):
+        segs = self.segments
+        if isinstance(segs, CycleSegment) or not isinstance(segs, (tuple, list)):
+            raise ProblemError("cycle.segments", segs, "must be a tuple of CycleSegment (in a "
+                               "file: [[cycle.segments]] tables)")
+        resolved, stopping = [], False
+        for i, s in enumerate(segs):
+            key = f"cycle.segments[{i}]"
+            _instance(key, s, CycleSegment, "a CycleSegment")
+            phase = s.phase
+            if phase is None:
+                stopping = stopping or s.decelerates
+                phase = "stopping" if stopping else "start-up"
+                s = dataclasses.replace(s, phase=phase)
+            elif phase == "start-up" and stopping:
+                raise ProblemError(f"{key}.phase", phase,
+                                   'must be "stopping": it follows a stopping segment (start-up '
+                                   "wear is the wear before the stop begins)")
+            stopping = stopping or phase == "stopping"
+            resolved.append(s)
+        segs = tuple(resolved)
+        object.__setattr__(self, "segments", segs)
+        # no reversal: ω from 0, known up to the first torque-driven segment
+        w, tol = 0.0, SEGMENT_REVERSAL_TOL * self.top_speed
+        turns = False
+        for i, s in enumerate(segs):
+            if s.torque_driven:
+                turns = True
+                break  # its speed depends on the friction: only the simulation knows it
+            a0, a1, dt = s.acceleration_start, s.acceleration_end, s.duration
+            turns = turns or not s.constant_speed
+            w_end = w + s.speed_change
+            w_min, where = w_end, "at its end"
+            if a0 < 0.0 < a1:  # the speed has an interior minimum where a = 0
+                tau = a0 / (a0 - a1)
+                w_min, where = w + 0.5 * dt * a0 * tau, f"at t = {tau * dt:.6g} s into it"
+            if w_min < -tol:
+                if a0 == a1:
+                    name, lo = "acceleration", -w / dt
+                elif where == "at its end":
+                    name, lo = "acceleration_end", -2.0 * w / dt - a0
+                else:  # interior minimum: bound a0 from w + dt·a0²/(2(a0 − a1)) >= 0
+                    c = 2.0 * w / dt
+                    name, lo = "acceleration_start", 0.5 * (-c - math.sqrt(c * c + 4.0 * c * a1))
+                raise ProblemError(
+                    f"cycle.segments[{i}].{name}", getattr(s, name if a0 != a1 else
+                                                           "acceleration_start"),
+                    f"reverses the shaft: the speed would be {w_min:.6g} rad/s {where} (it "
+                    f"enters the segment at {w:.6g} rad/s, integrating from rest at t = 0); the "
+                    f"speed must stay >= 0, so this needs {name} >= {lo:.6g} rad/s^2")
+            w = w_end
+        if not turns:
+            raise ProblemError("cycle.segments", f"{len(segs)} segments",
+                               "never turn the shaft: at least one segment must accelerate or "
+                               "be torque-driven")
+        derived = _trapezoid_of(segs)
+        total = math.fsum(s.duration for s in segs)
+        for name, value in zip(("ramp_up", "hold", "ramp_down", "rest"), derived):
+            given = getattr(self, name)
+            if given is not None and not (
+                    isinstance(given, numbers.Real) and not isinstance(given, bool)
+                    and math.isclose(given, value, rel_tol=1e-9, abs_tol=1e-9 * total)):
+                raise ProblemError(
+                    f"cycle.{name}", given,
+                    f"must agree with [[cycle.segments]], which give {name} = {value:.6g} s "
+                    "(per phase the trailing constant-speed segments are the hold / rest, the "
+                    "others the ramp); leave it out when the segments are given")
+            object.__setattr__(self, name, value)
+
     @property
     def duration(self) -> float:
-        """ramp_up + hold + ramp_down + rest [s]."""
+        """ramp_up + hold + ramp_down + rest [s] (= the segments' total when given)."""
         return self.ramp_up + self.hold + self.ramp_down + self.rest
 
     @property
@@ -562,8 +731,16 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
         _Key("mass", "mass"), _Key("polar_inertia", "moment_of_inertia"), _Key("load", "force"),
     ),
     "cycle": (
-        _Key("top_speed", "angular_speed"), _Key("ramp_up", "time"), _Key("hold", "time"),
-        _Key("ramp_down", "time"), _Key("rest", "time"), _Key("drive_torque_limit", "torque"),
+        # ramp_up ... rest: required unless [[cycle.segments]] are given (then derived from them)
+        _Key("top_speed", "angular_speed"), _Key("ramp_up", "time", None),
+        _Key("hold", "time", None), _Key("ramp_down", "time", None), _Key("rest", "time", None),
+        _Key("drive_torque_limit", "torque"), _Key("segments", "segments", ()),
+    ),
+    "segment": (
+        _Key("duration", "time"), _Key("acceleration", "angular_acceleration", None),
+        _Key("acceleration_start", "angular_acceleration", None),
+        _Key("acceleration_end", "angular_acceleration", None),
+        _Key("drive_torque", "torque", None), _Key("phase", "str", None),
     ),
     "grid": (_Key("circumferential", "int"), _Key("axial", "int")),
     "solver": (
@@ -617,6 +794,7 @@ class _Reader:
             "viscosity": 'a viscosity, e.g. "10 mPa*s", or { law = "vogel", a = ..., b = ..., '
                          "c = ... }",
             "supply": "[[bearing.supply]] tables",
+            "segments": "[[cycle.segments]] tables",
         }[k.kind]
 
     def scalar(self, value, key: str, kind: str):
@@ -669,7 +847,7 @@ class _Reader:
                                   "contact"),
             "wear": self.build(Wear, self.fields(top.get("wear", {}), "wear", "wear"), "wear"),
             "shaft": self.build(Shaft, self.fields(top["shaft"], "shaft", "shaft"), "shaft"),
-            "cycle": self.build(Cycle, self.fields(top["cycle"], "cycle", "cycle"), "cycle"),
+            "cycle": self.cycle(top["cycle"]),
             "grid": self.build(Grid, self.fields(top["grid"], "grid", "grid"), "grid"),
             "solver": self.build(Solver, self.fields(top.get("solver", {}), "solver", "solver"),
                                  "solver"),
@@ -690,6 +868,49 @@ class _Reader:
             items.append(self.build(Supply, self.fields(item, path, "supply"), path))
         kwargs["supply"] = tuple(items)
         return self.build(Bearing, kwargs, "bearing")
+
+    def cycle(self, value) -> Cycle:
+        raw = self.table(value, "cycle", "cycle")
+        kwargs = {k.name: self.scalar(raw[k.name], f"cycle.{k.name}", k.kind)
+                  for k in _SPEC["cycle"] if k.name in raw and k.kind != "segments"}
+        segments = raw.get("segments", [])
+        if not isinstance(segments, list) or not all(isinstance(s, dict) for s in segments):
+            raise self.error("cycle.segments", segments,
+                             "must be an array of tables: write each segment as [[cycle.segments]]")
+        if not segments and "segments" in raw:
+            raise self.error("cycle.segments", segments, "needs at least one segment (or leave "
+                             "it out for the ramp_up/hold/ramp_down/rest cycle)")
+        kwargs["segments"] = tuple(self.segment(item, f"cycle.segments[{i}]")
+                                   for i, item in enumerate(segments))
+        for name in ("ramp_up", "hold", "ramp_down", "rest"):
+            if name not in kwargs and not segments:
+                raise self.error(f"cycle.{name}", None, 'required: a time, e.g. "0.5 s" (or give '
+                                 "the cycle as [[cycle.segments]])", missing=True)
+            kwargs.setdefault(name, None)
+        return self.build(Cycle, kwargs, "cycle")
+
+    def segment(self, value, path: str) -> CycleSegment:
+        kw = self.fields(value, path, "segment")
+        modes = [m for m in ("acceleration", "acceleration_start", "acceleration_end",
+                             "drive_torque") if m in kw]
+        how = ('one of acceleration = "1800 rad/s^2" (constant), acceleration_start and '
+               'acceleration_end (linear in time) or drive_torque = "10 N*m" (torque-driven)')
+        if not modes:
+            raise self.error(f"{path}.acceleration", None, f"a segment needs {how}", missing=True)
+        linear = [m for m in modes if m.startswith("acceleration_")]
+        others = [m for m in modes if m not in linear]
+        if len(others) > 1 or (linear and others):
+            first, other = (linear[0], others[0]) if linear else (others[0], others[1])
+            raise self.error(f"{path}.{other}", value[other],
+                             f"cannot be combined with {first}: give {how}")
+        if len(linear) == 1:
+            need = "acceleration_end" if linear[0] == "acceleration_start" else "acceleration_start"
+            raise self.error(f"{path}.{need}", None, f"required with {linear[0]} (linear "
+                             "acceleration in time); for a constant one write acceleration = ...",
+                             missing=True)
+        if "acceleration" in kw:
+            kw["acceleration_start"] = kw.pop("acceleration")
+        return self.build(CycleSegment, kw, path)
 
     def lubricant(self, value) -> Lubricant:
         raw = self.table(value, "lubricant", "lubricant")
@@ -827,8 +1048,33 @@ def problem_to_toml(problem: Problem) -> str:
         out += ["", f"[surfaces.{name}]", *_section_lines(getattr(problem.surfaces, name),
                                                            "surface")]
     for name in ("contact", "wear", "shaft", "cycle", "grid", "solver"):
+        if name == "cycle":
+            out += _cycle_lines(problem.cycle)
+            continue
         out += ["", f"[{name}]", *_section_lines(getattr(problem, name), name)]
     return "\n".join(out) + "\n"
+
+
+def _cycle_lines(cycle) -> list[str]:
+    """[cycle] and its [[cycle.segments]]; with segments, ramp_up ... rest are derived (left out)."""
+    if not cycle.segments:
+        return ["", "[cycle]", *_section_lines(cycle, "cycle", skip=("segments",))]
+    derived = ", ".join(f"{n} = {getattr(cycle, n)!r} s" for n in ("ramp_up", "hold", "ramp_down",
+                                                                    "rest"))
+    out = ["", "[cycle]", f"# the cycle is [[cycle.segments]]; they give {derived}",
+           *_section_lines(cycle, "cycle", skip=("ramp_up", "hold", "ramp_down", "rest",
+                                                 "segments"))]
+    for s in cycle.segments:
+        out += ["", "[[cycle.segments]]", f"duration = {_toml_value(s.duration, 'time')}"]
+        if s.torque_driven:
+            out.append(f"drive_torque = {_toml_value(s.drive_torque, 'torque')}")
+        elif s.acceleration_start == s.acceleration_end:
+            out.append(f"acceleration = {_toml_value(s.acceleration_start, 'angular_acceleration')}")
+        else:
+            out += [f"{n} = {_toml_value(getattr(s, n), 'angular_acceleration')}"
+                    for n in ("acceleration_start", "acceleration_end")]
+        out.append(f"phase = {_toml_value(s.phase, 'str')}")
+    return out
 
 
 def save_problem(problem: Problem, path: str | os.PathLike) -> None:
