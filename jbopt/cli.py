@@ -5,6 +5,7 @@
     jbopt wear PROBLEM --cycles 10000 [--grid 32x8] [--out DIR] [--block-fraction 0.1]
     jbopt wear --resume DIR [--cycles N]
     jbopt optimise PROBLEM [--segments 8] [--torque-limit 10Nm] [--ramp-time 0.5s] [--grid 32x8] [--out DIR]
+        (writes optimal_ramp.toml: the optimal cycle as [[cycle.segments]], for jbopt simulate)
     jbopt --version
 
 Exit codes: 0 success; 1 the computation failed (IDAS, Newton), after saving what there is;
@@ -167,10 +168,17 @@ def run_simulate(args, prog="jbopt simulate") -> int:
     from jbopt.steady import EquilibriumError
 
     g, cyc = problem.grid, problem.cycle
+    if cyc.segments:
+        what = (f"  cycle: {len(cyc.segments)} segments ([[cycle.segments]]), {cyc.duration:.4g} s"
+                f" (ramp up {cyc.ramp_up:.4g} s, hold {cyc.hold:.4g} s, down {cyc.ramp_down:.4g} s,"
+                f" rest {cyc.rest:.4g} s); load {problem.shaft.load:.6g} N")
+    else:
+        what = (f"  cycle: 0 -> {cyc.top_speed_rpm:.6g} rpm in {cyc.ramp_up:.4g} s, hold "
+                f"{cyc.hold:.4g} s, down in {cyc.ramp_down:.4g} s, rest {cyc.rest:.4g} s; load "
+                f"{problem.shaft.load:.6g} N")
     _say(args.quiet,
          f"jbopt {version()}: start-stop cycle of '{problem.name}' ({args.problem})",
-         f"  cycle: 0 -> {cyc.top_speed_rpm:.6g} rpm in {cyc.ramp_up:.4g} s, hold {cyc.hold:.4g} s,"
-         f" down in {cyc.ramp_down:.4g} s, rest {cyc.rest:.4g} s; load {problem.shaft.load:.6g} N",
+         what,
          f"  grid:  {g.circumferential} x {g.axial} cells"
          f"{' (--grid)' if args.grid else ' (problem file)'}")
     t0 = time.perf_counter()
@@ -429,7 +437,9 @@ def _add_optimise(sub):
         description="Find the piecewise-constant acceleration ramp that wears the bearing least "
                     "under the drive's torque limit (Ipopt, gradients from IDAS forward "
                     "sensitivities); compare it with the linear and the fastest ramp, re-simulate "
-                    "it, write optimum.json and optimum.png (docs/optimise.md).")
+                    "it, write optimum.json, optimum.png and optimal_ramp.toml, the problem with the "
+                    "optimal cycle as [[cycle.segments]] that 'jbopt simulate' runs as is "
+                    "(docs/optimise.md, docs/cli.md).")
     p.add_argument("problem", metavar="PROBLEM", help="problem file (TOML, docs/problem-format.md)")
     p.add_argument("--segments", type=_count_type("segments"), default=8, metavar="K",
                    help="piecewise-constant acceleration segments of the ramp (default 8)")
@@ -454,11 +464,67 @@ def _add_optimise(sub):
     p.set_defaults(run=run_optimise)
 
 
+#: The optimal cycle as a problem file, written by ``jbopt optimise`` into its --out directory.
+OPTIMAL_PROBLEM_FILE = "optimal_ramp.toml"
+
+
+def _infeasible(problem, args, torque_limit) -> str | None:
+    """Why the request cannot be met, from the analytic checks (no model), or None.
+
+    optimise.check_feasible decides; the message names the flag (or the problem's key when the
+    flag is not given) and the smallest feasible value, or its bounds where only a simulation
+    could give it exactly (the fastest full-torque ramp, run by optimise_ramp before Ipopt)."""
+    from jbopt.optimise import check_feasible
+
+    c = problem.cycle
+    if args.phase == "both":
+        ramps = [("start-up", c.ramp_up, "cycle.ramp_up"), ("stopping", c.ramp_down,
+                                                             "cycle.ramp_down")]
+    else:
+        key = "cycle.ramp_up" if args.phase == "start-up" else "cycle.ramp_down"
+        ramps = [(args.phase, c.ramp_up if args.phase == "start-up" else c.ramp_down, key)]
+        if args.ramp_time is not None:
+            ramps = [(args.phase, args.ramp_time, key)]
+    torque_flag = ("argument --torque-limit" if args.torque_limit is not None
+                   else f"{args.problem}: cycle.drive_torque_limit (no --torque-limit given)")
+    for phase, ramp_time, key in ramps:
+        time_flag = ("argument --ramp-time" if args.ramp_time is not None
+                     else f"{args.problem}: {key} (no --ramp-time given)")
+        if not ramp_time > 0:
+            return f"{time_flag}: the {phase} ramp lasts {ramp_time:.4g} s; it must last > 0 s"
+        try:
+            check_feasible(problem, ramp_time, torque_limit, phase)
+        except ValueError as err:
+            msg = " ".join(str(err).split())
+            flag = torque_flag if msg.startswith("torque_limit") else time_flag
+            if "smallest feasible" not in msg.lower() and msg.startswith("ramp_time"):
+                J, w = problem.shaft.polar_inertia, c.top_speed
+                mu_wr = (problem.contact.boundary_friction * problem.shaft.load
+                         * problem.bearing.diameter / 2)
+                lo = J * w / torque_limit
+                hi = J * w / (torque_limit - mu_wr) if torque_limit > mu_wr else float("inf")
+                msg += (f"; the smallest feasible ramp time lies between {lo:.4g} s and about "
+                        f"{hi:.4g} s (a --ramp-time in that range is checked against the "
+                        "simulated full-torque ramp, which gives it exactly)")
+            return f"{flag}: {msg}"
+    return None
+
+
 def run_optimise(args, prog="jbopt optimise") -> int:
     problem = _load_problem(args.problem, prog)
     if problem is None:
         return EXIT_USAGE
     problem = _with_grid(problem, args.grid)
+    if args.phase == "both" and args.ramp_time is not None:
+        print(f"{prog}: error: argument --ramp-time: with --phase both the problem's "
+              "cycle.ramp_up and cycle.ramp_down are the ramp times; optimise one phase or edit "
+              f"the problem (see '{prog} --help')", file=sys.stderr)
+        return EXIT_USAGE
+    tl = problem.cycle.drive_torque_limit if args.torque_limit is None else args.torque_limit
+    why = _infeasible(problem, args, tl)
+    if why is not None:  # before any model is built
+        print(f"{prog}: error: infeasible: {why}", file=sys.stderr)
+        return EXIT_USAGE
     out = args.out if args.out is not None else Path("results") / f"{problem.name}-optimise"
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -474,11 +540,12 @@ def run_optimise(args, prog="jbopt optimise") -> int:
     flags = {"torque_limit": "--torque-limit", "ramp_time": "--ramp-time",
              "accel_bounds": "--accel-bounds", "segments": "--segments"}
     g, cyc = problem.grid, problem.cycle
-    tl = cyc.drive_torque_limit if args.torque_limit is None else args.torque_limit
+    ramp = args.ramp_time if args.ramp_time is not None else (
+        cyc.ramp_down if args.phase == "stopping" else cyc.ramp_up)
     _say(args.quiet,
          f"jbopt {version()}: optimal {args.phase} ramp of '{problem.name}' ({args.problem})",
-         f"  {args.segments} segments, torque limit {tl:.4g} N m, objective {args.objective}, "
-         f"grid {g.circumferential} x {g.axial}")
+         f"  {args.segments} segments, ramp time {ramp:.4g} s, torque limit {tl:.4g} N m, "
+         f"objective {args.objective}, grid {g.circumferential} x {g.axial}")
     sys.stdout.flush()
     opts = {} if args.max_iter is None else {"max_iter": args.max_iter}
     try:
@@ -507,10 +574,40 @@ def run_optimise(args, prog="jbopt optimise") -> int:
             print(f"{prog}: warning: baseline re-simulation failed ({err}); plotting the "
                   "optimum only", file=sys.stderr)
     names = [p.name for p in op.save_optimum(opt, out, base, plots=not args.no_plots)]
-    print(f"results written to {out}: {', '.join(names)}")
     ok = opt.ipopt_status in ("Solve_Succeeded", "Solved_To_Acceptable_Level",
                               "Maximum_Iterations_Exceeded")
-    return EXIT_OK if ok else EXIT_FAILED
+    if not ok:
+        print(f"results written to {out}: {', '.join(names)}")
+        print(f"{prog}: error: Ipopt did not converge ({opt.ipopt_status}); no "
+              f"{OPTIMAL_PROBLEM_FILE} written", file=sys.stderr)
+        return EXIT_FAILED
+    written = _write_optimal_problem(problem, opt, tl, out, prog)
+    names += [] if written is None else [written.name]
+    print(f"results written to {out}: {', '.join(names)}")
+    if written is None:
+        return EXIT_FAILED
+    print(f"optimal cycle as a problem file: {written} (run it with: jbopt simulate {written})")
+    return EXIT_OK
+
+
+def _write_optimal_problem(problem, opt, torque_limit, out, prog):
+    """``optimal_ramp.toml``: the problem as optimised (grid, torque limit) with the optimal cycle
+    as [[cycle.segments]]; its path, or None after a message on stderr."""
+    import dataclasses
+
+    from jbopt.cycle import with_segments
+    from jbopt.problem import ProblemError, save_problem
+
+    try:
+        p = dataclasses.replace(problem, cycle=dataclasses.replace(
+            problem.cycle, drive_torque_limit=float(torque_limit)))
+        p = with_segments(p, opt.segments)
+        path = out / OPTIMAL_PROBLEM_FILE
+        save_problem(p, path)
+    except (ProblemError, OSError) as err:
+        print(f"{prog}: error: cannot write {OPTIMAL_PROBLEM_FILE}: {err}", file=sys.stderr)
+        return None
+    return path
 
 
 # ----------------------------------------------------------------------------------------------
