@@ -543,3 +543,155 @@ def test_round_trip_property(d, ld, rel_c, angle, temperature, gamma, speed, nc)
                             cycle=dataclasses.replace(p.cycle, top_speed=speed),
                             grid=Grid(nc, 16))
     assert problem_from_dict(tomllib.loads(problem_to_toml(q))) == q
+
+
+# ----------------------------------------------------------------------------------------------
+# [[cycle.segments]]: an explicit cycle
+# ----------------------------------------------------------------------------------------------
+SEGMENTS = [  # 0 -> 3000 rpm in 0.25 s, hold, a linear-acceleration stop, a torque-driven coast
+    {"duration": "0.25 s", "acceleration": "1256.6370614359173 rad/s^2"},
+    {"duration": "0.5 s", "acceleration": "0 rad/s^2"},
+    {"duration": "0.5 s", "acceleration_start": "-1000 rad/s^2",
+     "acceleration_end": "-256.6370614359173 rad/s^2"},
+    {"duration": "0.2 s", "acceleration": "0 rad/s^2"},
+    {"duration": "0.1 s", "drive_torque": "0 N*m"},
+]
+
+
+def segments_doc(segments=None) -> dict:
+    doc = rig_doc()
+    for name in ("ramp_up", "hold", "ramp_down", "rest"):
+        del doc["cycle"][name]
+    doc["cycle"]["segments"] = copy.deepcopy(SEGMENTS if segments is None else segments)
+    return doc
+
+
+def test_cycle_segments_are_read_in_si_with_phases_and_derived_ramps():
+    from jbopt.problem import CycleSegment
+
+    c = problem_from_dict(segments_doc()).cycle
+    assert isinstance(c.segments, tuple) and all(isinstance(s, CycleSegment) for s in c.segments)
+    s0, s1, s2, s3, s4 = c.segments
+    assert s0 == CycleSegment(0.25, 1256.6370614359173, 1256.6370614359173, None, "start-up")
+    assert s2.acceleration_start == -1000.0 and s2.acceleration_end == -256.6370614359173
+    assert s4.torque_driven and s4.drive_torque == 0.0 and s4.acceleration_start == 0.0
+    # stopping from the first segment in which the speed falls
+    assert [s.phase for s in c.segments] == ["start-up"] * 2 + ["stopping"] * 3
+    # per phase: trailing constant-speed segments = hold / rest, the others the ramp
+    assert (c.ramp_up, c.hold, c.ramp_down, c.rest) == (0.25, 0.5, math.fsum([0.5, 0.2, 0.1]), 0.0)
+    assert c.duration == pytest.approx(1.55, rel=REL)
+    assert problem_from_dict(rig_doc()).cycle.segments == ()  # the trapezoid otherwise
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s0.duration = 1.0
+
+
+def test_cycle_segments_round_trip_is_exact(tmp_path):
+    p = problem_from_dict(segments_doc())
+    text = problem_to_toml(p)
+    written = tomllib.loads(text)["cycle"]
+    assert len(written["segments"]) == 5 and "ramp_up" not in written  # derived: left out
+    assert problem_from_dict(tomllib.loads(text)) == p
+    save_problem(p, tmp_path / "segs.toml")
+    again = load_problem(tmp_path / "segs.toml")
+    assert again == p and again.cycle.segments == p.cycle.segments
+    assert problem_to_toml(again) == text  # the writer is a fixed point
+    # values that need every digit (an optimiser's output) survive too
+    odd = [{"duration": f"{0.5 / 3!r} s", "acceleration": f"{math.pi * 1e3 / 7!r} rad/s^2"}] * 3
+    odd += [{"duration": "0.3 s", "acceleration_start": f"{-2e3 / 3!r} rad/s^2",
+             "acceleration_end": "-1.0e-3 rad/s^2", "phase": "stopping"}]
+    q = problem_from_dict(segments_doc(odd))
+    assert load_problem(_saved(q, tmp_path / "odd.toml")) == q
+
+
+def _saved(problem, path):
+    save_problem(problem, path)
+    return path
+
+
+def test_cycle_segments_from_python_and_the_simulator_records(tmp_path):
+    from jbopt.cycle import Segment, problem_segments, trapezoidal_segments, with_segments
+    from jbopt.problem import CycleSegment
+
+    p = load_problem(TESTRIG)
+    assert problem_segments(p.cycle) == trapezoidal_segments(p.cycle)
+    segs = (Segment(0.1, 3000.0), Segment(0.1, 141.59265358979325, 0.0),
+            Segment(0.3, drive_torque=-2.0, torque_driven=True, phase="stopping"))
+    q = with_segments(p, segs)
+    assert problem_segments(q.cycle) == segs  # exactly what simulate_cycle(segments=...) gets
+    assert q.cycle.top_speed == p.cycle.top_speed
+    assert q.cycle.drive_torque_limit == p.cycle.drive_torque_limit
+    assert load_problem(_saved(q, tmp_path / "q.toml")) == q
+    c = Cycle.from_segments(100, 5, [CycleSegment(1, 100)])  # ints coerced, list -> tuple
+    assert c.segments == (CycleSegment(1.0, 100.0, 100.0, None, "start-up"),)
+    assert isinstance(c.segments, tuple) and isinstance(c.ramp_up, float)
+    with pytest.raises(ProblemError) as info:
+        CycleSegment(0.0, 1.0)
+    assert info.value.key == "segment.duration"
+    with pytest.raises(ProblemError) as info:
+        CycleSegment(1.0, 1.0, drive_torque=1.0)
+    assert info.value.key == "segment.acceleration_start"
+    with pytest.raises(ProblemError) as info:
+        Cycle.from_segments(100.0, 5.0, [CycleSegment(1.0, 100.0), CycleSegment(1.0, -150.0)])
+    assert info.value.key == "cycle.segments[1].acceleration"
+    assert "needs acceleration >= -100 rad/s^2" in str(info.value)
+
+
+@pytest.mark.parametrize("index, key, value, fragment", [
+    (2, "duration", "0 s", "must be a positive time (> 0 s)"),
+    (2, "duration", "-0.1 s", "must be a positive time (> 0 s)"),
+    (0, "duration", 0.25, "needs a time with a unit"),
+    (0, "acceleration", "1256 rad/s", "needs an angular acceleration with a unit"),
+    (0, "acceleration", "1256 1/s^2", "needs an angular acceleration"),
+    (0, "drive_torque", "5 N*m", "cannot be combined with acceleration"),
+    (2, "acceleration", "5 rad/s^2", "cannot be combined with acceleration_start"),
+    (2, "phase", "stop", "must be one of 'start-up', 'stopping'"),
+    (3, "phase", "start-up", "it follows a stopping segment"),
+])
+def test_bad_segment_value(index, key, value, fragment):
+    doc = set_key(segments_doc(), f"cycle.segments[{index}].{key}", value)
+    raises_problem(doc, f"cycle.segments[{index}].{key}", value, fragment)
+
+
+def test_segment_reversal_names_the_key_the_value_and_the_bound():
+    # 314.159 rad/s at the start of the stop; -3000 -> -1000 rad/s^2 over 0.5 s would give -685.8
+    doc = set_key(segments_doc(), "cycle.segments[2].acceleration_end", "-3000 rad/s^2")
+    err = raises_problem(doc, "cycle.segments[2].acceleration_end", "-3000 rad/s^2",
+                         "reverses the shaft")
+    assert "-685.841 rad/s at its end" in str(err)
+    assert "needs acceleration_end >= -256.637 rad/s^2" in str(err)
+    doc = set_key(segments_doc(), "cycle.segments[2].acceleration_start", "-3000 rad/s^2")
+    doc = set_key(doc, "cycle.segments[2].acceleration_end", "2000 rad/s^2")
+    err = raises_problem(doc, "cycle.segments[2].acceleration_start", "-3000 rad/s^2",
+                         "at t = 0.3 s into it")  # the interior minimum, where a = 0
+    lo = float(str(err).split("acceleration_start >= ")[1].split()[0])
+    w, dt = 314.1592653589793, 0.5  # at the bound the minimum speed is zero
+    assert w - 0.5 * dt * lo ** 2 / (2000 - lo) == pytest.approx(0, abs=1e-3)
+    # within SEGMENT_REVERSAL_TOL x top speed (rounding of decimals) is accepted
+    doc = set_key(segments_doc(), "cycle.segments[2].acceleration_end", "-256.7 rad/s^2")
+    problem_from_dict(doc)
+    # after a torque-driven segment the speed is unknown before simulating: no check
+    segs = [{"duration": "0.1 s", "drive_torque": "10 N*m"},
+            {"duration": "0.1 s", "acceleration": "-1e5 rad/s^2"}]
+    problem_from_dict(segments_doc(segs))
+
+
+def test_segment_structure_errors():
+    raises_problem(segments_doc([{"duration": "1 s"}]), "cycle.segments[0].acceleration",
+                   fragment="is missing: a segment needs one of acceleration")
+    raises_problem(segments_doc([{"duration": "1 s", "acceleration_start": "1 rad/s^2"}]),
+                   "cycle.segments[0].acceleration_end", fragment="required with "
+                   "acceleration_start")
+    raises_problem(set_key(segments_doc(), "cycle.segments[1].duraton", "1 s"),
+                   "cycle.segments[1].duraton", "1 s", "did you mean 'duration'?")
+    raises_problem(segments_doc([]), "cycle.segments", [], "needs at least one segment")
+    raises_problem(set_key(segments_doc(), "cycle.segments", {"duration": "1 s"}),
+                   "cycle.segments", fragment="write each segment as [[cycle.segments]]")
+    raises_problem(segments_doc([{"duration": "1 s", "acceleration": "0 rad/s^2"}]),
+                   "cycle.segments", fragment="never turn the shaft")
+    # the trapezoid keys: required without segments, derived (and checked if given) with them
+    doc = set_key(rig_doc(), "cycle.ramp_up", DELETE)
+    raises_problem(doc, "cycle.ramp_up", fragment="or give the cycle as [[cycle.segments]]")
+    raises_problem(set_key(segments_doc(), "cycle.ramp_up", "0.5 s"), "cycle.ramp_up", "0.5 s",
+                   "which give ramp_up = 0.25 s")
+    p = problem_from_dict(set_key(segments_doc(), "cycle.hold", "500 ms"))
+    assert p.cycle.hold == 0.5
