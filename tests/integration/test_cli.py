@@ -236,3 +236,146 @@ def test_python_m_jbopt_version():
                        text=True, timeout=120, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("jbopt ")
+
+
+# -- explicit cycles ([[cycle.segments]]) and optimise -> optimal_ramp.toml ----------------------
+SEGMENTS_TOML = """
+[[cycle.segments]]
+duration = "0.2 s"
+acceleration = "1570.7963267948965 rad/s^2"
+
+[[cycle.segments]]
+duration = "0.1 s"
+acceleration = "0 rad/s^2"
+
+[[cycle.segments]]
+duration = "0.3 s"
+acceleration_start = "-1500 rad/s^2"
+acceleration_end = "-594.3951023931954 rad/s^2"
+
+[[cycle.segments]]
+duration = "0.1 s"
+acceleration = "0 rad/s^2"
+"""
+
+
+def _segments_file(tmp_path) -> Path:
+    """The test rig with its trapezoid replaced by 4 explicit segments (0 -> 3000 rpm -> 0)."""
+    import re
+
+    text = re.sub(r"(?m)^(ramp_up|hold|ramp_down|rest) = .*\n", "", Path(TESTRIG).read_text())
+    text = text.replace("[grid]", SEGMENTS_TOML.lstrip() + "\n[grid]")
+    path = tmp_path / "segments.toml"
+    path.write_text(text)
+    return path
+
+
+def test_simulate_runs_the_segments_of_the_file(tmp_path):
+    """The file's segments give what simulate_cycle(problem, segments=...) gives in Python.
+
+    Same segments bit for bit (the file is read exactly), same grid and integrator settings:
+    IDAS takes the same steps, so the results agree to rounding (rel 1e-12)."""
+    from jbopt.cycle import Segment, simulate_cycle
+
+    path = _segments_file(tmp_path)
+    run = _run(["simulate", str(path), "--grid", GRID, "--out", str(tmp_path / "out"),
+                "--no-plots", "--quiet"])
+    assert run.code == 0, run.err
+    s = load_cycle_summary(tmp_path / "out")
+    assert s["duration"] == pytest.approx(0.7, rel=1e-12)
+    segs = (Segment(0.2, 1570.7963267948965), Segment(0.1, 0.0),
+            Segment(0.3, -1500.0, -594.3951023931954, phase="stopping"),
+            Segment(0.1, 0.0, phase="stopping"))
+    ref = simulate_cycle(load_problem(TESTRIG), (16, 4), segments=segs).summary
+    for key in ("wear_volume", "wear_volume_start_up", "wear_volume_stopping", "friction_energy",
+                "max_drive_torque", "duration"):
+        assert s[key] == pytest.approx(ref[key], rel=1e-12), key
+    assert s["wear_volume_stopping"] > 0  # the phases are booked as in Python
+    again = load_problem(tmp_path / "out" / "problem.toml")  # what was run, segments included
+    assert again.cycle == load_problem(path).cycle
+
+
+def test_simulate_rejects_a_reversing_segment_before_work(tmp_path, no_work):
+    path = _segments_file(tmp_path)
+    path.write_text(path.read_text().replace('"-594.3951023931954 rad/s^2"', '"-2000 rad/s^2"'))
+    run = _run(["simulate", str(path), "--out", str(tmp_path / "out")])
+    assert run.code == 2 and "Traceback" not in run.err
+    line, = run.err.strip().splitlines()
+    assert 'cycle.segments[2].acceleration_end = "-2000 rad/s^2": reverses the shaft' in line
+    assert "acceleration_end >= -594.395 rad/s^2" in line
+
+
+@pytest.fixture(scope="module")
+def optimised(tmp_path_factory):
+    """ONE tiny optimisation through the CLI (16x4, 2 segments, 2 Ipopt iterations)."""
+    out = tmp_path_factory.mktemp("optimise")
+    run = _run(["optimise", TESTRIG, "--grid", GRID, "--segments", "2", "--max-iter", "2",
+                "--out", str(out), "--quiet"])
+    run.dir = out
+    return run
+
+
+def test_optimise_writes_a_problem_file_that_simulate_runs_as_is(optimised, tmp_path):
+    assert optimised.code == 0, optimised.err
+    path = optimised.dir / "optimal_ramp.toml"
+    assert f"optimal cycle as a problem file: {path}" in optimised.out
+    for name in ("optimum.json", "optimum.png"):
+        assert (optimised.dir / name).is_file(), name
+    opt = _strict_json((optimised.dir / "optimum.json").read_text())
+    p = load_problem(path)
+    assert (p.grid.circumferential, p.grid.axial) == (16, 4)  # the grid it was optimised on
+    assert p.cycle.drive_torque_limit == opt["torque_limit"]
+    seg = [(s.duration, s.acceleration_start, s.acceleration_end, s.phase) for s in p.cycle.segments]
+    assert seg == [(s["duration"], s["accel_start"], s["accel_end"], s["phase"])
+                   for s in opt["segments"]]  # exactly the optimiser's cycle
+    out = tmp_path / "sim"
+    r = subprocess.run([sys.executable, "-m", "jbopt", "simulate", str(path), "--no-plots",
+                        "--quiet", "--out", str(out)], capture_output=True, text=True,
+                       timeout=300, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    s = load_cycle_summary(out)
+    # the optimiser's re-simulation is simulate_cycle of the same segments on the same grid:
+    # equal to rounding
+    assert s["wear_volume_start_up"] == pytest.approx(opt["resimulated"]["phase_wear_volume"],
+                                                      rel=1e-9)
+    # the optimiser's own chain integrates the same DAE with other output times (rtol 1e-4):
+    # 3e-4 .. 3e-3 apart on this rig (measured), well within 1e-2
+    assert s["wear_volume_start_up"] == pytest.approx(opt["wear_volume"], rel=1e-2)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--torque-limit", "0.5Nm"], ["argument --torque-limit", "breakaway", "0.96 N m",
+                                   "smallest feasible"]),
+    (["--ramp-time", "0.05s"], ["argument --ramp-time", "too short", "0.1571 s", "0.1738 s",
+                                "smallest feasible"]),
+    (["--ramp-time", "0.05s", "--torque-limit", "20Nm"], ["argument --ramp-time", "0.07854 s"]),
+])
+def test_optimise_infeasible_request_is_refused_before_any_work(argv, words, tmp_path, no_work):
+    import time
+
+    t0 = time.perf_counter()
+    run = _run(["optimise", TESTRIG, "--grid", GRID, "--out", str(tmp_path / "o"), *argv])
+    assert time.perf_counter() - t0 < 10  # analytic: no model, no integration, no Ipopt
+    assert run.code == 2 and "Traceback" not in run.err
+    line, = run.err.strip().splitlines()
+    assert line.startswith("jbopt optimise: error: infeasible: ")
+    for w in words:
+        assert w in line, (w, line)
+    assert not (tmp_path / "o" / "optimal_ramp.toml").exists()
+
+
+def test_optimise_ramp_below_the_fastest_ramp_is_refused_before_ipopt(tmp_path, monkeypatch):
+    """Above the analytic bound (0.157 s) but below the simulated full-torque ramp (0.162 s on
+    16x4): refused with that duration, the smallest feasible ramp time, before Ipopt."""
+    import casadi
+
+    def no_ipopt(*a, **k):
+        raise AssertionError("Ipopt started despite an infeasible ramp time")
+
+    monkeypatch.setattr(casadi, "nlpsol", no_ipopt)
+    run = _run(["optimise", TESTRIG, "--grid", GRID, "--ramp-time", "0.16s",
+                "--out", str(tmp_path / "o"), "--quiet"])
+    assert run.code == 2 and "Traceback" not in run.err
+    line, = run.err.strip().splitlines()
+    assert "infeasible: argument --ramp-time" in line and "smallest feasible" in line
+    assert "0.162" in line
