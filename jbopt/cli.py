@@ -437,8 +437,8 @@ def _add_optimise(sub):
         description="Find the piecewise-constant acceleration ramp that wears the bearing least "
                     "under the drive's torque limit (Ipopt, gradients from IDAS forward "
                     "sensitivities); compare it with the linear and the fastest ramp, re-simulate "
-                    "it, write optimum.json, optimum.png and optimal_ramp.toml, the problem with the "
-                    "optimal cycle as [[cycle.segments]] that 'jbopt simulate' runs as is "
+                    "it, write optimum.json, optimum.png and optimal_ramp.toml, the problem "
+                    "with the optimal cycle as [[cycle.segments]] that 'jbopt simulate' runs as is "
                     "(docs/optimise.md, docs/cli.md).")
     p.add_argument("problem", metavar="PROBLEM", help="problem file (TOML, docs/problem-format.md)")
     p.add_argument("--segments", type=_count_type("segments"), default=8, metavar="K",

@@ -156,7 +156,8 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     """Integrate one start–stop cycle with IDAS from the shaft at rest.
 
     ``grid=(circumferential, axial)`` overrides the problem's grid; ``segments`` overrides the
-    problem's cycle (default :func:`problem_segments`: its [[cycle.segments]], else the trapezoid); ``wear_depth`` is the shell wear field (flat, m) of a worn shell.
+    problem's cycle (default :func:`problem_segments`: its [[cycle.segments]], else the
+    trapezoid); ``wear_depth`` is the shell wear field (flat, m) of a worn shell.
     Returns a :class:`jbopt.results.CycleResult`; on a solver failure raises :class:`CycleError`
     whose ``partial`` holds everything computed up to then.
     """

@@ -488,10 +488,11 @@ class Cycle:
 
     def __post_init__(self):
         _positive(self, "top_speed", "angular speed", "rad/s")
-        if self.segments:
+        if isinstance(self.segments, list):
+            object.__setattr__(self, "segments", tuple(self.segments))
+        if self.segments != ():
             self._check_segments()
-        names = ("ramp_up", "hold", "ramp_down", "rest")
-        for name in names:
+        for name in ("ramp_up", "hold", "ramp_down", "rest"):
             if getattr(self, name) is None:
                 raise ProblemError(f"cycle.{name}", None, 'required: a time, e.g. "0.5 s" (or '
                                    "give the cycle as [[cycle.segments]])", missing=True)
@@ -1056,7 +1057,7 @@ def problem_to_toml(problem: Problem) -> str:
 
 
 def _cycle_lines(cycle) -> list[str]:
-    """[cycle] and its [[cycle.segments]]; with segments, ramp_up ... rest are derived (left out)."""
+    """[cycle] and its [[cycle.segments]]; with segments ramp_up ... rest are derived, left out."""
     if not cycle.segments:
         return ["", "[cycle]", *_section_lines(cycle, "cycle", skip=("segments",))]
     derived = ", ".join(f"{n} = {getattr(cycle, n)!r} s" for n in ("ramp_up", "hold", "ramp_down",
@@ -1069,7 +1070,8 @@ def _cycle_lines(cycle) -> list[str]:
         if s.torque_driven:
             out.append(f"drive_torque = {_toml_value(s.drive_torque, 'torque')}")
         elif s.acceleration_start == s.acceleration_end:
-            out.append(f"acceleration = {_toml_value(s.acceleration_start, 'angular_acceleration')}")
+            acc = _toml_value(s.acceleration_start, "angular_acceleration")
+            out.append(f"acceleration = {acc}")
         else:
             out += [f"{n} = {_toml_value(getattr(s, n), 'angular_acceleration')}"
                     for n in ("acceleration_start", "acceleration_end")]

@@ -325,7 +325,8 @@ def test_optimise_writes_a_problem_file_that_simulate_runs_as_is(optimised, tmp_
     p = load_problem(path)
     assert (p.grid.circumferential, p.grid.axial) == (16, 4)  # the grid it was optimised on
     assert p.cycle.drive_torque_limit == opt["torque_limit"]
-    seg = [(s.duration, s.acceleration_start, s.acceleration_end, s.phase) for s in p.cycle.segments]
+    seg = [(s.duration, s.acceleration_start, s.acceleration_end, s.phase)
+           for s in p.cycle.segments]
     assert seg == [(s["duration"], s["accel_start"], s["accel_end"], s["phase"])
                    for s in opt["segments"]]  # exactly the optimiser's cycle
     out = tmp_path / "sim"
