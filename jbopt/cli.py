@@ -502,10 +502,15 @@ def _infeasible(problem, args, torque_limit) -> str | None:
                 mu_wr = (problem.contact.boundary_friction * problem.shaft.load
                          * problem.bearing.diameter / 2)
                 lo = J * w / torque_limit
-                hi = J * w / (torque_limit - mu_wr) if torque_limit > mu_wr else float("inf")
-                msg += (f"; the smallest feasible ramp time lies between {lo:.4g} s and about "
-                        f"{hi:.4g} s (a --ramp-time in that range is checked against the "
-                        "simulated full-torque ramp, which gives it exactly)")
+                if phase == "start-up":  # friction opposes the drive: J·ω/T_max is rigorous
+                    hi = J * w / (torque_limit - mu_wr) if torque_limit > mu_wr else float("inf")
+                    what = key if args.phase == "both" else "--ramp-time"
+                    msg += (f"; the smallest feasible ramp time lies between {lo:.4g} s and "
+                            f"about {hi:.4g} s (a {what} in that range is checked against "
+                            "the simulated full-torque ramp, which gives it exactly)")
+                else:  # friction helps the brake: the bound is what the optimiser accepts
+                    msg += (f"; the smallest feasible stopping time accepted is J*omega/T_max = "
+                            f"{lo:.4g} s")
             return f"{flag}: {msg}"
     return None
 
