@@ -54,6 +54,7 @@ from jbopt.laws import flow_factors as pc
 # (A per-state abstolv would do the same, but IDAS rejects it in the sensitivity integrators.)
 T_REF = 1e-6
 N_RING = 5  # ring partial sums per ring: F_x, F_y, M_f, supply flow, leakage flow
+LOCAL_NEWTON_ITERATIONS = 6  # per-cell Newton steps of the local elastic gap (see _local_root)
 
 # names of the parameter vector entries (before the per-cell wear depth field)
 SCALAR_PARAMETERS = (
@@ -65,6 +66,7 @@ SCALAR_PARAMETERS = (
     "load_x",  # external load components [N]
     "load_y",
     "t_start",  # absolute time at τ = 0 [s] (for outputs only)
+    "compliance_scale",  # factor on the elastic compliance (1; 0 = rigid, for continuation)
 )
 QUADRATURES = (
     "wear_volume",  # m³
@@ -108,6 +110,14 @@ class _LawTable:
 
         values = laws(grid)  # N_OUT x n
         self.spline = ca.interpolant("laws", "bspline", [grid], values.ravel(order="F"))
+        # contact table for the local elastic gap's Newton iterations: F_5/2, dF_5/2/dH, h_T/σ,
+        # dh_T/dh = Φ(H) (central differences of the laws, step 1e-6, on the same knots)
+        dH = 1e-6
+        f52 = lambda H: np.asarray(gt.greenwood_tripp_f52(H), float).ravel()  # noqa: E731
+        hts = lambda H: np.asarray(pc.expected_gap(H, 1.0), float).ravel()  # noqa: E731
+        cvals = np.vstack([f52(grid), (f52(grid + dH) - f52(grid - dH)) / (2 * dH), hts(grid),
+                           (hts(grid + dH) - hts(grid - dH)) / (2 * dH)])
+        self.contact = ca.interpolant("contact", "bspline", [grid], cvals.ravel(order="F"))
         d = 1e-6
         ends = np.array([self.lo, self.lo + d, self.hi - d, self.hi])
         v = np.asarray(self.spline.map(4)(ends[None, :]))
@@ -123,9 +133,39 @@ class _LawTable:
         above = ca.fmax(H - self.hi, 0).T
         return inside + ca.DM(self.slope_lo) @ below + ca.DM(self.slope_hi) @ above
 
+    def contact_values(self, H):
+        """(F_5/2, dF_5/2/dH, h_T/σ, Φ) columns for a column of H; outside the knots F continues
+        linearly with its end slope, h_T/σ = H above them (h_T = h there to 1e-300)."""
+        n = H.shape[0]
+        Hc = ca.fmin(ca.fmax(H, self.lo), self.hi)
+        v = self.contact.map(n)(Hc.T).T
+        below = ca.fmin(H - self.lo, 0)
+        above = ca.fmax(H - self.hi, 0)
+        return v[:, 0] + v[:, 1] * below, v[:, 1], v[:, 2] + above, v[:, 3]
+
 
 def _softplus(x):
     return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
+
+
+def _dae_compliance(compliance, n_cells):
+    """The compliance in the DAE's form (local, modes, weights), or None for rigid surfaces.
+
+    A compliance given only as a dense matrix is reduced to its truncated SVD (low_rank) first:
+    the DAE carries one partial-sum channel per mode.
+    """
+    if compliance is None:
+        return None
+    local = np.asarray(compliance.local, float).ravel()
+    modes = np.asarray(compliance.modes, float).reshape(n_cells, -1)
+    if not np.any(local) and modes.shape[1] == 0:
+        if getattr(compliance, "dense", None) is None:
+            return None  # zero compliance: rigid
+        raise ValueError("compliance: a dense matrix must be reduced with .low_rank(rel_tol) "
+                         "before it enters the DAE (one algebraic channel per mode)")
+    if local.shape != (n_cells,):
+        raise ValueError(f"compliance.local: shape {local.shape}, expected ({n_cells},) cells")
+    return compliance
 
 
 @dataclass(frozen=True)
@@ -134,6 +174,8 @@ class Layout:
 
     n_film: int  # film states (non-supply cells)
     n_cells: int
+    n_groups: int = 1  # ring groups of the partial sums
+    n_modes: int = 0  # elastic modal amplitudes (partial sums, like the ring sums)
 
     @property
     def film(self) -> slice:
@@ -185,12 +227,26 @@ class Layout:
     def wear_depth_q(self) -> slice:
         return slice(len(QUADRATURES), self.n_q)
 
+    # algebraic states z = [ring partial sums | elastic modal partial sums]
+    @property
+    def ring_sums(self) -> slice:
+        return slice(0, N_RING * self.n_groups)
+
+    @property
+    def modal_sums(self) -> slice:
+        a = N_RING * self.n_groups
+        return slice(a, a + self.n_modes * self.n_groups)
+
+    @property
+    def n_z(self) -> int:
+        return (N_RING + self.n_modes) * self.n_groups
+
 
 class BearingModel:
     """The discretised bearing: DAE dict, state layout, output functions (built once)."""
 
     def __init__(self, problem, grid: tuple[int, int] | None = None,
-                 sum_groups=None, law_table=True):
+                 sum_groups=None, law_table=True, compliance="problem"):
         # partial sums of the global integrals over groups of rings. Few groups make wide
         # Jacobian rows (more colours, slower Jacobians); many groups make more algebraic rows
         # whose LU fill (IDAS orders [x; z], csparse keeps that order) runs to the end of the
@@ -201,7 +257,20 @@ class BearingModel:
         self.grid = FilmGrid.from_problem(problem, grid)
         g = self.grid
         self.state_cells = g.free_cells  # flat cell index of each film state, in state order
-        self.layout = Layout(n_film=len(self.state_cells), n_cells=g.n_cells)
+        # elastic deformation u = local ⊙ P + modes @ (weightsᵀ @ P), P = film + asperity pressure
+        # (jbopt.elastic; None: rigid surfaces, the DAE is then exactly the rigid one)
+        if isinstance(compliance, str) and compliance == "problem":
+            compliance = None
+            if getattr(problem, "elasticity", None) is not None:
+                from jbopt.elastic import compliance_for
+
+                compliance = compliance_for(problem, g)
+        self.compliance = _dae_compliance(compliance, g.n_cells)
+        cm = self.compliance
+        self.layout = Layout(
+            n_film=len(self.state_cells), n_cells=g.n_cells, n_groups=self.sum_groups,
+            n_modes=0 if cm is None else cm.modes.shape[1])
+        self._local_roots = {}  # per-cell gap rootfinders of the local compliance, by mode
         b, lub, sh = problem.bearing, problem.lubricant, problem.shaft
         self.clearance = b.radial_clearance
         self.radius = g.radius
@@ -233,7 +302,7 @@ class BearingModel:
         L = self.layout
         c = self.clearance
         x = ca.MX.sym("x", L.n_x)
-        z = ca.MX.sym("z", N_RING * self.sum_groups)
+        z = ca.MX.sym("z", L.n_z)
         p = ca.MX.sym("p", L.n_p)
         tau = ca.MX.sym("tau")
         self._sym = dict(x=x, z=z, p=p, t=tau)
@@ -241,8 +310,10 @@ class BearingModel:
         wear = p[L.wear_depth]
         q, r, w = x[L.eccentricity], x[L.velocity], x[L.speed]
         omega = w * self.speed_ref
-        fields = self.film_fields(x[L.film], q, omega, wear)
+        scale = par["compliance_scale"]
+        fields = self.film_fields(x[L.film], q, omega, wear, z=z, compliance_scale=scale)
         alg, Fz, Mz, Qs, Ql = self.ring_sums(fields, z)
+        alg = ca.vertcat(alg, self.elastic_residual(fields, z, scale))
         T = par["duration"]
         load = ca.vertcat(par["load_x"], par["load_y"])
         accel_prescribed = par["accel_start"] + (par["accel_end"] - par["accel_start"]) * tau
@@ -273,11 +344,12 @@ class BearingModel:
         out["drive_torque"] = J * domega + Mz
         out["acceleration"] = domega
         out["omega"] = omega
+        # max |residual| of the local elastic equation (units of c) after the unrolled Newton
         self.output_names = [
             "film_thickness", "film_pressure", "fill_ratio", "asperity_pressure",
             "force_film", "force_asperity", "hydrodynamic_torque", "asperity_torque",
             "friction_torque", "drive_torque", "acceleration", "omega", "film_mass",
-            "wear_rate_volume", "side_flow",
+            "wear_rate_volume", "side_flow", "elastic_deformation", "elastic_gap_residual",
         ]
         self.outputs = ca.Function(
             "outputs", [x, z, p, tau], [out[n] for n in self.output_names],
@@ -304,24 +376,162 @@ class BearingModel:
         if ng != nc:  # partial sums over groups of consecutive rings
             edges = np.linspace(0, nc, ng + 1).round().astype(int)
             ring = ca.horzcat(*[ca.sum2(ring[:, a:b]) for a, b in zip(edges[:-1], edges[1:])])
-        zr = ca.reshape(z, N_RING, ng)
+        zr = ca.reshape(z[self.layout.ring_sums], N_RING, ng)
         prev = ca.horzcat(ca.DM.zeros(N_RING, 1), zr[:, :-1])
         tot = zr[:, -1]
         return ca.vec(zr - prev - ring), tot[:2] * W, tot[2] * W * R, tot[3] * Q, tot[4] * Q
 
-    def expected_gap(self, q, wear):
-        """h_T of every cell for the shaft at q = e/c (numbers or CasADi symbols)."""
+    def expected_gap(self, q, wear, deformation=None):
+        """h_T of every cell for the shaft at q = e/c (numbers or CasADi symbols); the elastic
+        ``deformation`` [m] (gap opening per cell) is added to the nominal gap when given."""
         th = self.grid.cell_theta
         c = self.clearance
         if isinstance(q, (ca.MX, ca.SX)):
             h = c - c * q[0] * ca.DM(np.cos(th)) - c * q[1] * ca.DM(np.sin(th)) + wear
         else:
             h = c - c * q[0] * np.cos(th) - c * q[1] * np.sin(th) + np.asarray(wear).ravel()
+        if deformation is not None:
+            h = h + (deformation if isinstance(deformation, (ca.MX, ca.SX))
+                     else np.asarray(deformation, float).ravel())
         return h if self.smooth else pc.expected_gap(h, self.pair.sigma)
 
     # ------------------------------------------------------------------------------------------
-    def film_fields(self, s_free, q, omega, wear, pressure_free=None):
+    def modal_deformation(self, z):
+        """The non-local part of the elastic gap opening, Φ·a [m] per cell, from the algebraic
+        modal partial sums (None without modes)."""
+        L = self.layout
+        if not L.n_modes:
+            return None
+        return self.clearance * (ca.DM(self.compliance.modes) @ self._modal_totals(z))
+
+    def _modal_totals(self, z):
+        L = self.layout
+        return ca.reshape(z[L.modal_sums], L.n_modes, L.n_groups)[:, -1]
+
+    def elastic_residual(self, fields, z, scale=1.0):
+        """Algebraic residuals of the elastic modal amplitudes (empty without modes).
+
+        a_k = scale·Σ_i W_ik·P_i / c as running partial sums over the ring groups (a dense row per
+        amplitude would make the Jacobian's colouring and LU cost O(N²), as for the force sums).
+        P = film + asperity pressure loads both surfaces.
+        """
+        L, c = self.layout, self.clearance
+        if not L.n_modes:
+            return ca.MX.zeros(0)
+        P = fields["film_pressure"] + fields["asperity_pressure"]
+        ng = L.n_groups
+        zm = ca.reshape(z[L.modal_sums], L.n_modes, ng)
+        group = ca.DM(self._modal_group_matrix())  # (m·ng) x n, sparse
+        sums = ca.reshape(scale * (group @ P) / c, L.n_modes, ng)
+        prev = ca.horzcat(ca.DM.zeros(L.n_modes, 1), zm[:, :-1])
+        return ca.vec(zm - prev - sums)
+
+    def _modal_group_matrix(self):
+        """Sparse (m·n_groups) x n matrix: row (k, g) sums W_ik over the cells of ring group g."""
+        from scipy import sparse
+
+        L, g, cm = self.layout, self.grid, self.compliance
+        nc, na, m, ng = g.circumferential, g.axial, L.n_modes, L.n_groups
+        edges = np.linspace(0, nc, ng + 1).round().astype(int)
+        ring_of_cell = np.arange(g.n_cells) // na
+        group_of_cell = np.searchsorted(edges, ring_of_cell, side="right") - 1
+        rows, cols, vals = [], [], []
+        W = np.asarray(cm.weights, float)
+        for k in range(m):
+            nz = np.flatnonzero(W[:, k])
+            rows.append(group_of_cell[nz] * m + k)  # column-major reshape (m, ng)
+            cols.append(nz)
+            vals.append(W[nz, k])
+        S = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                              shape=(m * ng, g.n_cells))
+        return S
+
+    def _gap_and_contact(self, h):
+        """(h_T, p_a) of a column of nominal gaps h (the film's own laws, same code path)."""
+        if self.smooth:
+            return h, 0 * h
+        sigma, con = self.pair.sigma, self.problem.contact
+        if self.law_table is not None:
+            pa = con.elastic_factor * con.composite_modulus * self.law_table(h / sigma)[5, :].T
+        else:
+            pa = gt.asperity_pressure(h, sigma, con.elastic_factor, con.composite_modulus)
+        return pc.expected_gap(h, sigma), pa
+
+    def _local_gap(self, h_rigid, s_or_p, b, k, given):
+        """Gap opening u of every free cell with a local compliance k (columns):
+
+            u = k·(p + p_a)(h_r + u) + b
+
+        (b: the modal part, p from the oil content s (``given="content"``) or given
+        (``"pressure"``)). The root is unique: ∂/∂u of the residual is 1 − k·∂P/∂h ≥ 1 since the
+        pressures fall with the gap. Newton is unrolled in the expression graph on the whole
+        column at once, with the laws and their derivatives from one contact table (from u = b
+        the residual is negative and concave in u, so the iterates rise monotonically to the
+        root). The iterations carry no derivatives (stop_diff); the root gets the exact first
+        derivatives of the implicit function, du/dx = −g_x/g_u, from one first-order term. So the
+        local compliance adds no state and leaves the Jacobian's sparsity as it is: a state per
+        cell would sit after the film block in IDAS's [x; z] ordering and fill its LU (13x
+        slower cycles, measured); a CasADi rootfinder per cell costs 60x the rigid residual.
+        Returns (u, residual of the local equation at the root, in units of c).
+        """
+        c, beta, wth = self.clearance, self.bulk_modulus, self.cavitation_width
+        con = self.problem.contact
+        KE = con.elastic_factor * con.composite_modulus
+        sigma = 0.0 if self.smooth else self.pair.sigma
+
+        def residual(v):
+            h = h_rigid + c * v
+            if self.smooth:
+                pa, dpa, hT, dhT = 0, 0, h, 1
+            else:
+                F, dF, hts, phi = self.law_table.contact_values(h / sigma)
+                pa, dpa, hT, dhT = KE * F, KE * dF / sigma, sigma * hts, phi
+            if given == "content":
+                y = (c * s_or_p / hT - 1) / wth
+                pres = beta * wth * _softplus(y)
+                dpres = beta * ca.exp(-_softplus(-y)) * (-c * s_or_p / hT**2) * dhT  # σ(y)·dΘ/dh
+            else:
+                pres, dpres = s_or_p, 0
+            g = v - (k * (pres + pa) + b) / c
+            dg = 1 - k * (dpres + dpa)
+            return g, dg
+
+        vi = b / c
+        for _ in range(LOCAL_NEWTON_ITERATIONS):
+            g, dg = residual(vi)
+            vi = vi - g / dg
+        vi = ca.stop_diff(vi, 1)
+        g, dg = residual(vi)
+        return c * (vi - (g - ca.stop_diff(g, 1)) / ca.stop_diff(dg, 1)), g
+
+    def _elastic_gap(self, h_rigid, s_free, pressure_free, z, scale):
+        """The gap h = h_rigid + u with the elastic opening u of every cell (CasADi column)."""
+        g, cm, c = self.grid, self.compliance, self.clearance
+        free, sup = self.state_cells.tolist(), g.supply_cells.tolist()
+        b = self.modal_deformation(z)
+        if b is None:
+            b = ca.DM.zeros(g.n_cells)
+        if not np.any(cm.local):
+            return h_rigid + b
+        if self.law_table is None and not self.smooth:
+            raise ValueError("a local (thin-liner) compliance needs the law table (law_table=True)")
+        k = scale * ca.DM(cm.local)
+        u = ca.MX.zeros(g.n_cells)
+        given = "content" if pressure_free is None else "pressure"
+        sp = s_free if pressure_free is None else pressure_free
+        u[free], gap_res = self._local_gap(h_rigid[free], sp, b[free], k[free], given)
+        self._gap_residual = ca.mmax(ca.fabs(gap_res))  # read by film_fields, right after this call
+        if sup:  # supply cells: prescribed pressure, recessed (no asperity contact)
+            u[sup] = k[sup] * ca.DM(g.supply_pressure[sup]) + b[sup]
+        return h_rigid + u
+
+    # ------------------------------------------------------------------------------------------
+    def film_fields(self, s_free, q, omega, wear, pressure_free=None, z=None,
+                    compliance_scale=1.0):
         """Film, contact and friction fields as CasADi expressions of the state (all SI).
+
+        ``z``: the algebraic states (needed with an elastic compliance: the modal amplitudes);
+        ``compliance_scale`` multiplies the compliance (continuation towards the elastic state).
 
         With ``pressure_free`` the pressures of the free cells are given directly instead of the
         oil contents (used at rest, where the film equations are linear in p and a cavitated cell
@@ -336,6 +546,10 @@ class BearingModel:
         th = g.cell_theta
         cos_t, sin_t = ca.DM(np.cos(th)), ca.DM(np.sin(th))
         h = c - c * q[0] * cos_t - c * q[1] * sin_t + wear
+        h_rigid = h
+        self._gap_residual = ca.DM(0.0)
+        if self.compliance is not None:
+            h = self._elastic_gap(h_rigid, s_free, pressure_free, z, compliance_scale)
         U = omega * R
         pair = self.pair
         if self.smooth:
@@ -458,6 +672,9 @@ class BearingModel:
             wear_depth_rate = k_wear * pa * U * sgn / self.problem.surfaces.shell.hardness
         return {
             "film_thickness": h,
+            "elastic_deformation": h - h_rigid,
+            # max |residual| of the local elastic equation (units of c) after the unrolled Newton
+            "elastic_gap_residual": self._gap_residual,
             "film_pressure": pres,
             "fill_ratio": fill,
             "asperity_pressure": pa,
@@ -481,7 +698,8 @@ class BearingModel:
 
     # ------------------------------------------------------------------------------------------
     def parameters(self, duration=1.0, accel_start=0.0, accel_end=None, drive_torque=0.0,
-                   torque_driven=False, load=None, t_start=0.0, wear_depth=None) -> np.ndarray:
+                   torque_driven=False, load=None, t_start=0.0, wear_depth=None,
+                   compliance_scale=1.0) -> np.ndarray:
         """The numeric parameter vector of one segment."""
         L = self.layout
         pv = np.zeros(L.n_p)
@@ -489,7 +707,7 @@ class BearingModel:
         vals = dict(duration=duration, accel_start=accel_start,
                     accel_end=accel_start if accel_end is None else accel_end,
                     drive_torque=drive_torque, torque_driven=float(torque_driven),
-                    load_x=lx, load_y=ly, t_start=t_start)
+                    load_x=lx, load_y=ly, t_start=t_start, compliance_scale=compliance_scale)
         for name, v in vals.items():
             pv[L.p_index(name)] = v
         if wear_depth is not None:
@@ -504,6 +722,9 @@ class BearingModel:
             f"  {self.grid}\n"
             f"  DAE: {L.n_x} differential states ({L.n_film} film cells, shaft e, ė, ω, oil in and out), "
             f"{N_RING * self.sum_groups} algebraic (ring partial sums of forces, torque, oil flows), {L.n_p} parameters, {L.n_q} quadratures"
-        )
+        ) + ("\n  rigid surfaces" if self.compliance is None else (
+            f"\n  elastic: {getattr(self.compliance, 'description', 'compliance')}; "
+            f"{L.n_modes * L.n_groups} algebraic modal partial sums ({L.n_modes} modes)"
+            + (", local compliance solved per cell" if np.any(self.compliance.local) else "")))
 
     __repr__ = __str__

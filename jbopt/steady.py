@@ -23,7 +23,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from jbopt.laws import contact as gt
-from jbopt.model import N_RING, T_REF
+from jbopt.laws import flow_factors as pc
+from jbopt.model import T_REF
 from jbopt.newton import NewtonError, newton, pseudo_transient_newton
 
 
@@ -75,33 +76,57 @@ def rest_equilibrium(model, wear_depth=None, load=None):
     P = model.load_ref / (2 * model.radius * g.width)  # specific load, pressure scale
     key = ("rest",)
     if key not in model._cache:
-        nf, nz = L.n_film, N_RING * model.sum_groups
+        nf, nz = L.n_film, model.layout.n_z
         u = ca.MX.sym("u", nf + 2 + nz)
         p = ca.MX.sym("p", L.n_p)
         wsym = p[L.wear_depth]
-        fields = model.film_fields(None, u[nf:nf + 2], 0.0, wsym, pressure_free=P * u[:nf])
-        alg, Fz, *_ = model.ring_sums(fields, u[nf + 2:])
+        zs = u[nf + 2:]
+        scale = p[L.p_index("compliance_scale")]
+        fields = model.film_fields(None, u[nf:nf + 2], 0.0, wsym, pressure_free=P * u[:nf],
+                                   z=zs, compliance_scale=scale)
+        alg, Fz, *_ = model.ring_sums(fields, zs)
+        alg = ca.vertcat(alg, model.elastic_residual(fields, zs, scale))
         load_v = ca.vertcat(p[L.p_index("load_x")], p[L.p_index("load_y")])
         res = ca.vertcat(fields["dm_dt"] / (model.clearance / 1e-3),
                          (Fz + load_v) / model.load_ref, alg)
-        model._cache[key] = ca.Function("rest", [u, p], [res, ca.jacobian(res, u)])
+        model._cache[key] = ca.Function("rest", [u, p], [res, ca.jacobian(res, u),
+                                                         fields["film_thickness"]])
     F = model._cache[key]
     qx = _shaft_guess_on_asperities(model, wear)
-    nz = N_RING * model.sum_groups
+    nz = model.layout.n_z
     u0 = np.concatenate([np.full(L.n_film, 0.0), [qx, 0.0], np.zeros(nz)])
 
-    def fun(u):
-        r, J = F(u, pv)
-        return np.asarray(r).ravel(), J.sparse()
+    def solve(scale, start):
+        pv[L.p_index("compliance_scale")] = scale
+
+        def fun(u):
+            r, J, _ = F(u, pv)
+            return np.asarray(r).ravel(), J.sparse()
+
+        return newton(fun, start, tol=1e-10).u
 
     try:
-        sol = newton(fun, u0, tol=1e-10)
+        try:
+            u = solve(1.0, u0)
+        except NewtonError:
+            if model.compliance is None:
+                raise
+            # elastic: continuation in the compliance from the rigid equilibrium
+            u, done, step = solve(0.0, u0), 0.0, 0.25
+            while done < 1.0:
+                nxt = min(1.0, done + step)
+                try:
+                    u, done, step = solve(nxt, u), nxt, min(0.5, 2 * step)
+                except NewtonError:
+                    step *= 0.5
+                    if step < 1e-3:
+                        raise
     except NewtonError as err:
         raise EquilibriumError(f"static equilibrium at rest not found: {err}") from None
-    u = sol.u
     p_free = P * u[:L.n_film]
     q = u[L.n_film:L.n_film + 2]
-    hT = np.asarray(model.expected_gap(q, wear)).ravel()
+    h = np.asarray(F(u, pv)[2]).ravel()  # nominal gap, elastic opening included
+    hT = h if model.smooth else np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
     theta = fill_from_pressure(p_free, model.bulk_modulus, model.cavitation_width)
     x0 = np.zeros(L.n_x)
     x0[L.film] = theta * hT[model.state_cells] / model.clearance
@@ -114,7 +139,7 @@ def _steady_function(model):
     key = ("steady",)
     if key not in model._cache:
         L = model.layout
-        nf, nz = L.n_film, N_RING * model.sum_groups
+        nf, nz = L.n_film, model.layout.n_z
         u = ca.MX.sym("u", nf + 2 + nz)
         w = ca.MX.sym("w")
         p = ca.MX.sym("p", L.n_p)
@@ -153,7 +178,7 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
     wmag = float(np.hypot(lx, ly))
     load_dir = np.arctan2(ly, lx)
     w = omega / model.speed_ref
-    nz = N_RING * model.sum_groups
+    nz = model.layout.n_z
     c = model.clearance
     wear = np.zeros(g.n_cells) if wear_depth is None else np.asarray(wear_depth, float).ravel()
 
