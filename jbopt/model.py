@@ -512,7 +512,7 @@ class BearingModel:
 
     def _elastic_gap(self, h_rigid, s_free, pressure_free, z, scale):
         """The gap h = h_rigid + u with the elastic opening u of every cell (CasADi column)."""
-        g, cm, c = self.grid, self.compliance, self.clearance
+        g, cm = self.grid, self.compliance
         free, sup = self.state_cells.tolist(), g.supply_cells.tolist()
         b = self.modal_deformation(z)
         if b is None:
