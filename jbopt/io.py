@@ -71,6 +71,8 @@ SUMMARY_UNITS = {
     "friction_energy": "J",
     "max_drive_torque": "N m",
     "mass_balance_error": "-",
+    "max_elastic_deformation": "m",
+    "elastic_gap_residual": "-",
     "duration": "s",
     "cpu_time": "s",
     "build_time": "s",

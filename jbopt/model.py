@@ -54,7 +54,7 @@ from jbopt.laws import flow_factors as pc
 # (A per-state abstolv would do the same, but IDAS rejects it in the sensitivity integrators.)
 T_REF = 1e-6
 N_RING = 5  # ring partial sums per ring: F_x, F_y, M_f, supply flow, leakage flow
-LOCAL_NEWTON_ITERATIONS = 6  # per-cell Newton steps of the local elastic gap (see _local_root)
+LOCAL_NEWTON_ITERATIONS = 10  # per-cell Newton steps of the local elastic gap (measured: |g| < 1e-15 c at rest on the test rig, 3e-5 c after 6)
 
 # names of the parameter vector entries (before the per-cell wear depth field)
 SCALAR_PARAMETERS = (
@@ -146,6 +146,14 @@ class _LawTable:
 
 def _softplus(x):
     return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
+
+
+def _sparse_if_sparse(a):
+    """A DM of a 2-D array with its zeros structural when at most a quarter is non-zero (the
+    ring model's per-row Fourier modes), so products keep only the real dependencies."""
+    from scipy import sparse
+
+    return sparse.csc_matrix(a) if np.count_nonzero(a) <= 0.25 * a.size else a
 
 
 def _dae_compliance(compliance, n_cells):
@@ -270,7 +278,6 @@ class BearingModel:
         self.layout = Layout(
             n_film=len(self.state_cells), n_cells=g.n_cells, n_groups=self.sum_groups,
             n_modes=0 if cm is None else cm.modes.shape[1])
-        self._local_roots = {}  # per-cell gap rootfinders of the local compliance, by mode
         b, lub, sh = problem.bearing, problem.lubricant, problem.shaft
         self.clearance = b.radial_clearance
         self.radius = g.radius
@@ -301,6 +308,14 @@ class BearingModel:
         self.law_table = _LawTable(self.pair, self.clearance) if (
             not self.smooth and law_table) else None
         self._cache = {}  # derived CasADi functions (equilibria, integrators), built on first use
+        if cm is not None and self.layout.n_modes:
+            # modal amplitudes scaled to the order of u/c: a_k = s_k·(wᵀP)_k/c with s_k the
+            # largest entry of mode k [m/Pa], u = c·Σ_k (mode_k/s_k)·a_k (the same operator)
+            modes = np.asarray(cm.modes, float)
+            s_k = np.max(np.abs(modes), axis=0)
+            s_k[s_k == 0] = 1.0
+            self._modal_out = ca.DM(_sparse_if_sparse(modes / s_k))
+            self._modal_in = np.asarray(cm.weights, float) * s_k / self.clearance
         self._build()
 
     # ------------------------------------------------------------------------------------------
@@ -408,7 +423,7 @@ class BearingModel:
         L = self.layout
         if not L.n_modes:
             return None
-        return self.clearance * (ca.DM(self.compliance.modes) @ self._modal_totals(z))
+        return self.clearance * (self._modal_out @ self._modal_totals(z))
 
     def _modal_totals(self, z):
         L = self.layout
@@ -417,18 +432,19 @@ class BearingModel:
     def elastic_residual(self, fields, z, scale=1.0):
         """Algebraic residuals of the elastic modal amplitudes (empty without modes).
 
-        a_k = scale·Σ_i W_ik·P_i / c as running partial sums over the ring groups (a dense row per
-        amplitude would make the Jacobian's colouring and LU cost O(N²), as for the force sums).
-        P = film + asperity pressure loads both surfaces.
+        a_k = scale·s_k·Σ_i W_ik·P_i / c (scaled to the order of u/c, see __init__) as running
+        partial sums over the ring groups (a dense row per amplitude would make the Jacobian's
+        colouring and LU cost O(N²), as for the force sums). P = film + asperity pressure loads
+        both surfaces.
         """
-        L, c = self.layout, self.clearance
+        L = self.layout
         if not L.n_modes:
             return ca.MX.zeros(0)
         P = fields["film_pressure"] + fields["asperity_pressure"]
         ng = L.n_groups
         zm = ca.reshape(z[L.modal_sums], L.n_modes, ng)
         group = ca.DM(self._modal_group_matrix())  # (m·ng) x n, sparse
-        sums = ca.reshape(scale * (group @ P) / c, L.n_modes, ng)
+        sums = ca.reshape(scale * (group @ P), L.n_modes, ng)
         prev = ca.horzcat(ca.DM.zeros(L.n_modes, 1), zm[:, :-1])
         return ca.vec(zm - prev - sums)
 
@@ -436,13 +452,13 @@ class BearingModel:
         """Sparse (m·n_groups) x n matrix: row (k, g) sums W_ik over the cells of ring group g."""
         from scipy import sparse
 
-        L, g, cm = self.layout, self.grid, self.compliance
+        L, g = self.layout, self.grid
         nc, na, m, ng = g.circumferential, g.axial, L.n_modes, L.n_groups
         edges = np.linspace(0, nc, ng + 1).round().astype(int)
         ring_of_cell = np.arange(g.n_cells) // na
         group_of_cell = np.searchsorted(edges, ring_of_cell, side="right") - 1
         rows, cols, vals = [], [], []
-        W = np.asarray(cm.weights, float)
+        W = self._modal_in
         for k in range(m):
             nz = np.flatnonzero(W[:, k])
             rows.append(group_of_cell[nz] * m + k)  # column-major reshape (m, ng)

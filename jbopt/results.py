@@ -149,6 +149,8 @@ class CycleResult:
     p: np.ndarray = field(repr=False, default=None)
     tau: np.ndarray = field(repr=False, default=None)
     model: object = field(repr=False, default=None, compare=False)
+    # m, largest elastic gap opening per sample (zeros for rigid surfaces)
+    max_elastic_deformation: np.ndarray = field(repr=False, default=None)
 
     TIME_SERIES = (
         "t", "speed_rpm", "eccentricity_ratio", "attitude_angle_deg", "min_film_thickness",
@@ -199,11 +201,15 @@ class CycleResult:
             wear_depth=g.field(Q[-1, L.wear_depth_q]),
             grid_shape=(g.circumferential, g.axial), radial_clearance=c,
             x=X, z=Z, p=P, tau=tau, model=model,
+            max_elastic_deformation=o["elastic_deformation"].max(axis=0),
         )
-        object.__setattr__(r, "summary", r._summarise(idas_stats, cpu_time, build_time, complete))
+        # largest residual of the local elastic equation along the cycle (units of c)
+        gap_residual = float(np.max(o["elastic_gap_residual"]))
+        object.__setattr__(r, "summary", r._summarise(idas_stats, cpu_time, build_time, complete,
+                                                      gap_residual))
         return r
 
-    def _summarise(self, idas_stats, cpu_time, build_time, complete) -> dict:
+    def _summarise(self, idas_stats, cpu_time, build_time, complete, gap_residual=0.0) -> dict:
         up = self.phase == "start-up"
         down = ~up
         lift = _crossing(self.speed_rpm[up], self.asperity_load_share[up], LIFT_OFF_SHARE, True)
@@ -237,6 +243,9 @@ class CycleResult:
             "friction_energy": float(self.friction_energy[-1]),
             "max_drive_torque": float(self.drive_torque.max()),
             "mass_balance_error": float(np.abs(self.mass_balance_error).max()),
+            "max_elastic_deformation": (0.0 if self.max_elastic_deformation is None
+                                        else float(np.max(self.max_elastic_deformation))),
+            "elastic_gap_residual": gap_residual,
             "duration": float(self.t[-1]),
             "complete": bool(complete),
             "cpu_time": float(cpu_time),
@@ -250,7 +259,8 @@ class CycleResult:
         return int(np.argmin(np.abs(self.t - time_s)))
 
     def fields_at(self, time_s: float) -> dict:
-        """Film pressure, fill ratio, asperity pressure and film thickness ((Nc, Na) arrays)."""
+        """Film pressure, fill ratio, asperity pressure, film thickness and elastic deformation
+        ((Nc, Na) arrays)."""
         if self.model is None:
             raise ValueError("fields need the model; this result was loaded without one")
         i = self.sample_at(time_s)
@@ -258,7 +268,8 @@ class CycleResult:
         g = self.model.grid
         return {"t": float(self.t[i]), "speed_rpm": float(self.speed_rpm[i]),
                 **{k: g.field(o[k]) for k in
-                   ("film_pressure", "fill_ratio", "asperity_pressure", "film_thickness")}}
+                   ("film_pressure", "fill_ratio", "asperity_pressure", "film_thickness",
+                    "elastic_deformation")}}
 
     def key_instants(self) -> dict:
         """Instants a tribologist looks at: at rest, at lift-off, at top speed, touch-down, end."""

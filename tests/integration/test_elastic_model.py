@@ -1,0 +1,248 @@
+"""Elastic deformation inside the DAE: the film thickness h = h_rigid + u(P) (jbopt.elastic).
+
+What is checked, and against what:
+
+* elasticity off (``model = "rigid"`` or no section) is the rigid DAE itself, bit for bit;
+* the local (thin-liner) path and the modal path (partial-sum algebraic states) give the same
+  answer for the same operator written both ways;
+* the equilibrium at rest on a soft liner against an independent solution of the same physics
+  (scipy root finding and quadrature on the continuous angle, exact Greenwood–Tripp law): the
+  shaft position, the peak contact pressure and the contact width;
+* with a liner at rest the contact spreads, the peak asperity pressure drops, and the load is
+  still carried (quantified);
+* the deformation the DAE carries equals the compliance operator applied to the DAE's own
+  pressures, for the ring model (modes + local part) at rest and along a cycle;
+* a steady state on a compliant liner: lower peak film pressure, load carried;
+* the elastic test rig runs a whole cycle, mass conserved, wear in the expected direction.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from jbopt import load_problem
+from jbopt.cycle import simulate_cycle
+from jbopt.elastic import Compliance, compliance_for, thin_liner_compliance
+from jbopt.laws import contact as gt
+from jbopt.model import BearingModel
+from jbopt.problem import Elasticity
+from jbopt.results import evaluate_outputs
+from jbopt.steady import rest_equilibrium, steady_state
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_problem(ROOT / "problems" / "testrig.toml")
+
+
+@pytest.fixture(scope="module")
+def rig_elastic():
+    return load_problem(ROOT / "problems" / "testrig_elastic.toml")
+
+
+def _liner(rig, thickness, modulus, poisson):
+    return replace(rig, elasticity=Elasticity(model="thin_liner", liner_thickness=thickness,
+                                              liner_modulus=modulus, liner_poisson=poisson))
+
+
+def _rest(model):
+    x, z = rest_equilibrium(model)
+    return x, z, evaluate_outputs(model, x, z, model.parameters())
+
+
+# ----------------------------------------------------------------------------------------------
+def test_rigid_section_is_the_rigid_model_bit_for_bit(rig):
+    """model = "rigid" builds exactly the rigid DAE: the same numbers to the last bit."""
+    grid = (16, 4)
+    a = simulate_cycle(rig, grid)
+    b = simulate_cycle(replace(rig, elasticity=Elasticity(model="rigid")), grid)
+    assert BearingModel(replace(rig, elasticity=Elasticity()), grid).compliance is None
+    for name in ("t", "eccentricity_ratio", "friction_torque", "wear_volume", "min_film_thickness"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_local_and_modal_forms_of_one_operator_agree(rig):
+    """A thin liner k·I as the local path (per-cell Newton) and as n modes (partial sums).
+
+    At rest both solve the same equations to round-off (1e-9); over a cycle the two DAEs differ
+    in their algebraic states, so IDAS takes different steps: agreement to its tolerance
+    (rtol 1e-4 per step, accumulated over ~300 steps: 2e-3)."""
+    grid = (12, 2)
+    problem = _liner(rig, 2e-3, 70e9, 0.33)
+    model_local = BearingModel(problem, grid)
+    n = model_local.grid.n_cells
+    k = model_local.compliance.local
+    modal = Compliance(np.zeros(n), np.diag(k), np.eye(n), "the same liner as n modes")
+    model_modal = BearingModel(problem, grid, compliance=modal)
+    assert model_modal.layout.n_modes == n and model_local.layout.n_modes == 0
+    xl, _, ol = _rest(model_local)
+    xm, _, om = _rest(model_modal)
+    np.testing.assert_allclose(xl[model_local.layout.eccentricity][0],
+                               xm[model_modal.layout.eccentricity][0], rtol=1e-9)
+    np.testing.assert_allclose(ol["elastic_deformation"], om["elastic_deformation"], rtol=1e-8,
+                               atol=1e-9 * ol["elastic_deformation"].max())
+    np.testing.assert_allclose(ol["asperity_pressure"], om["asperity_pressure"], rtol=1e-8,
+                               atol=1e-9 * ol["asperity_pressure"].max())
+    cl = simulate_cycle(problem, model=model_local)
+    cm = simulate_cycle(problem, model=model_modal)
+    assert cl.wear_volume[-1] == pytest.approx(cm.wear_volume[-1], rel=2e-3)
+    assert cl.summary["lift_off_speed"] == pytest.approx(cm.summary["lift_off_speed"], rel=2e-3)
+
+
+# ----------------------------------------------------------------------------------------------
+def _winkler_rest_solution(rig, k, asperity_load):
+    """Independent solution at rest on a Winkler liner, axially uniform (film pressure nil):
+
+        P(θ) = p_a(h),  h = c − e·cos θ + k·P(θ),   R·B·∫ P cos θ dθ = asperity load,
+
+    P(θ) from brentq on the exact Greenwood–Tripp law at each θ, the load by adaptive
+    quadrature, e by brentq. Returns e and P(θ) as a function."""
+    b, con = rig.bearing, rig.contact
+    c, R, B = b.radial_clearance, b.radius, b.width
+    sigma = rig.surfaces.combined_rms_roughness
+
+    def pa(h):
+        return float(gt.asperity_pressure(np.array([h]), sigma, con.elastic_factor,
+                                          con.composite_modulus)[0])
+
+    def pressure(theta, e):
+        hr = c - e * np.cos(theta)
+        # P ↦ P − p_a(h_r + kP) rises from −p_a(h_r) < 0; its root lies below p_a(h_r)
+        hi = pa(hr)
+        if hi <= 0.0:
+            return 0.0
+        return brentq(lambda P: P - pa(hr + k * P), 0.0, hi, xtol=1e-6, rtol=1e-13)
+
+    def load(e):
+        # contact where the asperities touch: F_5/2 vanishes for h > 5σ (the law's cut-off)
+        top = np.arccos(min(1.0, (c - 5 * sigma - k * 1e9) / e)) if e > 0 else 0.0
+        top = min(np.pi / 2, max(top, 0.6))
+        val, _ = quad(lambda t: pressure(t, e) * np.cos(t), -top, top, limit=400,
+                      epsabs=0.0, epsrel=1e-10, points=[0.0])
+        return R * B * val
+
+    e = brentq(lambda e: load(e) - asperity_load, c * 0.9, c * 1.5 + 10 * k * 1e8, xtol=1e-16,
+               rtol=1e-12)
+    return e, lambda theta: np.array([pressure(t, e) for t in np.atleast_1d(theta)])
+
+
+def test_soft_liner_at_rest_against_an_independent_solution(rig):
+    """Shaft position, contact pressure and contact width at rest on a 2 mm polymer liner.
+
+    The DAE's equilibrium (180 x 2 cells: the contact spans ~40 cells) against scipy on the
+    continuous angle. The DAE's load is a midpoint sum over cells, hence a discretisation error
+    O(Δθ²·P''): 2e-4 relative measured on e − c (the deformation), 1e-3 on the pressures;
+    tolerances 1e-3 and 5e-3. The film pressure at rest (supply groove) carries 0.1 % of the
+    load; the independent solution carries what the DAE's asperities carry."""
+    grid = (180, 2)
+    soft = _liner(rig, 2e-3, 2e9, 0.4)
+    model = BearingModel(soft, grid)
+    x, _, o = _rest(model)
+    c = rig.bearing.radial_clearance
+    e_dae = x[model.layout.eccentricity][0] * c
+    k = model.compliance.local[0]
+    w_asp = float(np.hypot(*o["force_asperity"]))
+    e_ind, P_ind = _winkler_rest_solution(rig, k, w_asp)
+    assert (e_dae - c) == pytest.approx(e_ind - c, rel=1e-3)
+    th = model.grid.cell_theta[::grid[1]]
+    th = np.where(th > np.pi, th - 2 * np.pi, th)
+    P_dae = o["asperity_pressure"].reshape(grid)[:, 0]
+    near = np.abs(th) < np.radians(15)
+    np.testing.assert_allclose(P_dae[near], P_ind(th[near]), rtol=5e-3,
+                               atol=5e-3 * P_dae.max())
+    # and the deformation is the liner's: u = k·(p_a + p) in every cell (the local equation)
+    P_all = o["asperity_pressure"] + o["film_pressure"]
+    np.testing.assert_allclose(o["elastic_deformation"], k * P_all, rtol=1e-10,
+                               atol=1e-12 * c)
+
+
+def test_liner_at_rest_spreads_the_contact_and_carries_the_load(rig):
+    """Rigid vs a 2 mm aluminium liner vs a 2 mm polymer liner at rest (120 x 2 cells).
+
+    Quantified: the contact angle (cells with p_a > 1 % of the peak) widens, the peak asperity
+    pressure falls, the shaft sinks by about the deformation, and the forces balance the load
+    to the Newton tolerance (1e-8 of W)."""
+    grid = (120, 2)
+    W = rig.shaft.load
+    out = {}
+    for name, problem in (("rigid", rig), ("aluminium", _liner(rig, 2e-3, 70e9, 0.33)),
+                          ("polymer", _liner(rig, 2e-3, 2e9, 0.4))):
+        model = BearingModel(problem, grid)
+        x, _, o = _rest(model)
+        pa = o["asperity_pressure"]
+        F = o["force_asperity"] + o["force_film"]
+        assert F[0] == pytest.approx(-W, rel=1e-8) and abs(F[1]) < 1e-8 * W
+        width = np.count_nonzero(pa > 0.01 * pa.max()) / grid[1] * 360 / grid[0]
+        out[name] = dict(peak=pa.max(), width=width, u=o["elastic_deformation"].max(),
+                         e=x[model.layout.eccentricity][0])
+    r, al, po = out["rigid"], out["aluminium"], out["polymer"]
+    assert r["u"] == 0.0
+    assert r["width"] < al["width"] < po["width"]
+    assert r["peak"] > al["peak"] > po["peak"]
+    # measured: the polymer liner spreads the contact ~2.5x and drops the peak ~3x
+    assert po["width"] > 2 * r["width"] and po["peak"] < 0.5 * r["peak"]
+    # the shaft sinks into the liner by about its deformation under the peak (within 20 %:
+    # the asperity gap at the lower peak pressure is larger, which takes some of it back)
+    c = rig.bearing.radial_clearance
+    assert (po["e"] - r["e"]) * c == pytest.approx(po["u"], rel=0.2)
+
+
+# ----------------------------------------------------------------------------------------------
+def test_ring_model_deformation_is_the_operator_applied_to_the_pressures(rig_elastic):
+    """The DAE's u equals compliance.apply(P) of its own pressures (modal partial sums plus the
+    local part), at rest and at top speed of a cycle, to the Newton / IDAS algebraic tolerance."""
+    grid = (16, 4)
+    model = BearingModel(rig_elastic, grid)
+    assert model.layout.n_modes > 0
+    C = compliance_for(rig_elastic, model.grid)
+    _, _, o = _rest(model)
+    P = o["asperity_pressure"] + o["film_pressure"]
+    u = C.apply(P)
+    np.testing.assert_allclose(o["elastic_deformation"], u, rtol=1e-7, atol=1e-9 * np.abs(u).max())
+    cyc = simulate_cycle(rig_elastic, model=model)
+    f = cyc.fields_at(cyc.key_instants()["top_speed"])
+    P = (f["asperity_pressure"] + f["film_pressure"]).ravel()
+    u = C.apply(P)
+    np.testing.assert_allclose(f["elastic_deformation"].ravel(), u, rtol=1e-6,
+                               atol=1e-7 * np.abs(u).max())
+
+
+def test_compliant_liner_lowers_the_peak_film_pressure(rig):
+    """Steady state at 3000 rpm: a compliant liner (2 mm, 10 GPa) flattens the pressure peak
+    (EHD), the film carries the same load, and the deformation under the peak is of the order
+    k·p_max (within a factor 2: the peak itself falls)."""
+    grid = (32, 8)
+    soft = _liner(rig, 2e-3, 10e9, 0.35)
+    s_r = steady_state(rig, 3000, grid=grid)
+    s_e = steady_state(soft, 3000, grid=grid)
+    assert s_e.max_film_pressure < 0.97 * s_r.max_film_pressure
+    k = thin_liner_compliance(BearingModel(soft, grid).grid, 2e-3, 10e9, 0.35).local[0]
+    u_peak = s_e.film_thickness.ravel()[np.argmax(s_e.film_pressure)]  # noqa: F841
+    model = BearingModel(soft, grid)
+    o = evaluate_outputs(model, s_e.x, s_e.z, model.parameters())
+    u = o["elastic_deformation"]
+    assert 0.5 * k * s_e.max_film_pressure < u.max() < 2 * k * s_r.max_film_pressure
+    F = o["force_film"] + o["force_asperity"]
+    assert np.hypot(*F) == pytest.approx(rig.shaft.load, rel=1e-6)
+
+
+def test_elastic_test_rig_cycle(rig, rig_elastic):
+    """The elastic test rig through a whole cycle on 16 x 4: complete, mass conserved, the
+    deformation present, and the wear depth peak lower than the rigid shell's (the contact is
+    spread over more cells); the wear volume (load x sliding distance) within 20 % of rigid."""
+    grid = (16, 4)
+    r = simulate_cycle(rig, grid)
+    e = simulate_cycle(rig_elastic, grid)
+    assert e.summary["complete"]
+    assert np.abs(e.mass_balance_error).max() < 1e-6
+    f = e.fields_at(0.0)
+    assert f["elastic_deformation"].max() > 0.05 * rig.surfaces.combined_rms_roughness
+    assert e.wear_depth.max() < r.wear_depth.max()
+    assert e.wear_volume[-1] == pytest.approx(r.wear_volume[-1], rel=0.2)
