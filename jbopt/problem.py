@@ -468,6 +468,109 @@ class Solver:
             raise ProblemError("solver.linear_solver", self.linear_solver, 'must be "csparse"')
 
 
+#: Elastic models of the film thickness (docs/elastic.md) and the keys each one uses.
+ELASTIC_MODELS = {
+    "rigid": (),
+    "thin_liner": ("liner_thickness", "liner_modulus", "liner_poisson"),
+    "ring": ("shell_thickness", "shell_modulus", "shell_poisson", "housing", "shaft_modulus",
+             "shaft_poisson", "max_mode", "plane", "modes", "rel_tol"),
+    "file": ("file", "modes", "rel_tol"),
+}
+__all__ += ["Elasticity", "ELASTIC_MODELS"]
+
+
+@dataclass(frozen=True)
+class Elasticity:
+    """Elastic deformation of shell (and shaft) in the film thickness (docs/elastic.md).
+
+    ``model``: "rigid" (default, no deformation), "thin_liner" (``liner_thickness`` [m],
+    ``liner_modulus`` [Pa], ``liner_poisson`` [-]), "ring" (``shell_thickness`` [m],
+    ``shell_modulus`` [Pa], ``shell_poisson`` [-], ``housing`` "rigid" (default) or "free",
+    optional ``shaft_modulus`` [Pa] with ``shaft_poisson`` [-], optional ``max_mode`` (highest
+    Fourier mode), ``plane`` "strain" (default) or "stress") or "file" (``file``: path of a
+    compliance .npz; in a problem file relative to the problem file, stored absolute). "ring" and
+    "file" accept ``modes`` (most singular modes kept) and/or ``rel_tol`` (singular values below
+    rel_tol times the largest dropped) for a low-rank truncation. Keys of other models must be
+    left out (None).
+    """
+
+    model: str = "rigid"
+    liner_thickness: float | None = None
+    liner_modulus: float | None = None
+    liner_poisson: float | None = None
+    shell_thickness: float | None = None
+    shell_modulus: float | None = None
+    shell_poisson: float | None = None
+    housing: str | None = None
+    shaft_modulus: float | None = None
+    shaft_poisson: float | None = None
+    max_mode: int | None = None
+    plane: str | None = None
+    file: str | None = None
+    modes: int | None = None
+    rel_tol: float | None = None
+    _section: ClassVar[str] = "elasticity"
+
+    def __post_init__(self):
+        key = self._section
+        if not isinstance(self.model, str) or self.model not in ELASTIC_MODELS:
+            raise ProblemError(f"{key}.model", self.model, "must be one of "
+                               + ", ".join(repr(m) for m in ELASTIC_MODELS))
+        used = ELASTIC_MODELS[self.model]
+        for f in dataclasses.fields(self):
+            if f.name != "model" and f.name not in used and getattr(self, f.name) is not None:
+                users = [m for m, keys in ELASTIC_MODELS.items() if f.name in keys]
+                raise ProblemError(f"{key}.{f.name}", getattr(self, f.name),
+                                   f"is not used by model = {self.model!r} (only by "
+                                   f"{' or '.join(repr(m) for m in users)}); keys of "
+                                   f"{self.model!r}: {', '.join(used) or 'none'}")
+        required = {"thin_liner": used, "ring": used[:3], "file": ("file",)}.get(self.model, ())
+        examples = {"liner_thickness": '"2 mm"', "liner_modulus": '"70 GPa"',
+                    "liner_poisson": "0.33", "shell_thickness": '"10 mm"',
+                    "shell_modulus": '"210 GPa"', "shell_poisson": "0.3",
+                    "file": '"compliance.npz"'}
+        for name in required:
+            if getattr(self, name) is None:
+                raise ProblemError(f"{key}.{name}", None, f"required with model = "
+                                   f"{self.model!r}, e.g. {examples[name]}", missing=True)
+        for name in ("liner_thickness", "shell_thickness"):
+            if getattr(self, name) is not None:
+                _positive(self, name, "length", "m")
+        for name in ("liner_modulus", "shell_modulus", "shaft_modulus"):
+            if getattr(self, name) is not None:
+                _positive(self, name, "Young's modulus", "Pa")
+        for name in ("liner_poisson", "shell_poisson", "shaft_poisson"):
+            if getattr(self, name) is not None:
+                _number(self, name, "a Poisson ratio", "", lo=-1.0, hi=0.5, lo_open=True,
+                        hi_open=True)
+        if (self.shaft_modulus is None) != (self.shaft_poisson is None):
+            name = "shaft_poisson" if self.shaft_poisson is None else "shaft_modulus"
+            raise ProblemError(f"{key}.{name}", None, "shaft_modulus and shaft_poisson go "
+                               "together (an elastic shaft needs both)", missing=True)
+        if self.model == "ring":
+            for name, choices, default in (("housing", ("rigid", "free"), "rigid"),
+                                           ("plane", ("strain", "stress"), "strain")):
+                value = getattr(self, name)
+                if value is None:
+                    object.__setattr__(self, name, default)
+                elif not isinstance(value, str) or value not in choices:
+                    raise ProblemError(f"{key}.{name}", value, "must be one of "
+                                       + ", ".join(repr(c) for c in choices))
+        for name, lo in (("max_mode", 0), ("modes", 0)):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(
+                    value, numbers.Integral) or value < lo):
+                raise ProblemError(f"{key}.{name}", value, f"must be an integer >= {lo}")
+            if value is not None:
+                object.__setattr__(self, name, int(value))
+        if self.rel_tol is not None:
+            _number(self, "rel_tol", "a relative tolerance of the low-rank truncation", "",
+                    lo=0.0, hi=1.0, hi_open=True)
+        if self.file is not None and (not isinstance(self.file, str) or not self.file.strip()):
+            raise ProblemError(f"{key}.file", self.file,
+                               "must be the path of a compliance .npz file (a string)")
+
+
 @dataclass(frozen=True)
 class Problem:
     """A complete problem: geometry, oil, surfaces, contact, wear, shaft, cycle, grid, solver."""
@@ -482,6 +585,7 @@ class Problem:
     cycle: Cycle
     grid: Grid
     solver: Solver = dataclasses.field(default_factory=Solver)
+    elasticity: Elasticity = dataclasses.field(default_factory=Elasticity)
     _section: ClassVar[str] = ""
 
     def __post_init__(self):
@@ -491,6 +595,9 @@ class Problem:
                           ("contact", Contact), ("wear", Wear), ("shaft", Shaft), ("cycle", Cycle),
                           ("grid", Grid), ("solver", Solver)):
             _instance(name, getattr(self, name), cls, f"a {cls.__name__}")
+        if self.elasticity is None:
+            object.__setattr__(self, "elasticity", Elasticity())
+        _instance("elasticity", self.elasticity, Elasticity, "an Elasticity")
         sigma, c = self.surfaces.combined_rms_roughness, self.bearing.radial_clearance
         if sigma >= MAX_ROUGHNESS_TO_CLEARANCE * c:
             shell, shaft = self.surfaces.shell, self.surfaces.shaft
@@ -529,6 +636,7 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
         _Key("surfaces", "table"), _Key("contact", "table"), _Key("wear", "table", None),
         _Key("shaft", "table"), _Key("cycle", "table"), _Key("grid", "table"),
         _Key("solver", "table", None),
+        _Key("elasticity", "table", None),
     ),
     "bearing": (
         _Key("diameter", "length"), _Key("width", "length"), _Key("radial_clearance", "length"),
@@ -573,6 +681,15 @@ _SPEC: dict[str, tuple[_Key, ...]] = {
         _Key("cavitation_shear", "str", "wetted"), _Key("linear_solver", "str", "csparse"),
     ),
 }
+_SPEC["elasticity"] = (
+    _Key("model", "str", "rigid"), _Key("liner_thickness", "length", None),
+    _Key("liner_modulus", "pressure", None), _Key("liner_poisson", "dimensionless", None),
+    _Key("shell_thickness", "length", None), _Key("shell_modulus", "pressure", None),
+    _Key("shell_poisson", "dimensionless", None), _Key("housing", "str", None),
+    _Key("shaft_modulus", "pressure", None), _Key("shaft_poisson", "dimensionless", None),
+    _Key("max_mode", "int", None), _Key("plane", "str", None), _Key("file", "str", None),
+    _Key("modes", "int", None), _Key("rel_tol", "dimensionless", None),
+)
 _VISCOSITY_LAWS = ("constant", "vogel")
 
 
@@ -674,7 +791,17 @@ class _Reader:
             "solver": self.build(Solver, self.fields(top.get("solver", {}), "solver", "solver"),
                                  "solver"),
         }
+        parts["elasticity"] = self.elasticity(top.get("elasticity", {}))
         return self.build(Problem, dict(name=name, **parts), "")
+
+    def elasticity(self, value) -> Elasticity:
+        kwargs = self.fields(value, "elasticity", "elasticity")
+        path = kwargs.get("file")
+        if isinstance(path, str) and path.strip() and not os.path.isabs(path) and os.path.isfile(
+                self.source):
+            # relative to the problem file; stored absolute so that a saved copy finds it too
+            kwargs["file"] = os.path.abspath(os.path.join(os.path.dirname(self.source), path))
+        return self.build(Elasticity, kwargs, "elasticity")
 
     def bearing(self, value) -> Bearing:
         raw = self.table(value, "bearing", "bearing")
@@ -828,6 +955,8 @@ def problem_to_toml(problem: Problem) -> str:
                                                            "surface")]
     for name in ("contact", "wear", "shaft", "cycle", "grid", "solver"):
         out += ["", f"[{name}]", *_section_lines(getattr(problem, name), name)]
+    if problem.elasticity.model != "rigid":
+        out += ["", "[elasticity]", *_section_lines(problem.elasticity, "elasticity")]
     return "\n".join(out) + "\n"
 
 

@@ -1,0 +1,626 @@
+"""Elastic deformation of the shell (and shaft) in the film thickness: linear compliance operators.
+
+The film pressure plus the asperity pressure P [Pa] (one value per film cell, flat order
+k = i·Na + j, see docs/conventions.md) acts on both surfaces. The elastic displacement u [m] is the
+*opening* of the gap (shell pushed outward + shaft pushed inward), so h = h_rigid + u, and
+
+    u = local ⊙ P + modes @ (weights.T @ P)            (a :class:`Compliance`)
+
+Three models build such an operator (docs/elastic.md gives the formulas and assumptions):
+
+* :func:`thin_liner_compliance` — a thin liner bonded to a rigid backing (elastic foundation,
+  constrained column): u = t·P/E_c, E_c = E(1−ν)/((1+ν)(1−2ν)); purely local.
+* :func:`ring_compliance` — the shell as a thick elastic ring R ≤ r ≤ R + t in a rigid housing
+  (outer surface clamped) or free, exact 2-D elasticity per Fourier mode (Michell 1899), plane
+  strain (or plane stress) per axial slice, optionally plus the shaft as a solid elastic cylinder;
+  modes = the discrete cos nθ / sin nθ of every axial row.
+* :func:`load_compliance` — a compliance matrix supplied by the user in an ``.npz`` file (written
+  by :func:`save_compliance`), checked, and interpolated to the film grid when the grids differ.
+
+:func:`compliance_for` picks the model from a problem's ``[elasticity]`` section.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "Compliance", "ComplianceFileError", "thin_liner_compliance", "constrained_modulus",
+    "ring_compliance", "ring_mode_compliance", "shaft_mode_compliance", "fourier_modes",
+    "load_compliance", "save_compliance", "interpolation_matrix", "compliance_for",
+    "HOUSINGS", "PLANES",
+]
+
+HOUSINGS = ("rigid", "free")
+PLANES = ("strain", "stress")
+
+
+# ----------------------------------------------------------------------------------------------
+# the operator
+# ----------------------------------------------------------------------------------------------
+def _frozen(a, shape=None, name="array") -> np.ndarray:
+    a = np.array(a, dtype=float, copy=True)
+    if shape is not None and a.shape != shape:
+        raise ValueError(f"Compliance.{name}: shape {a.shape}, expected {shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"Compliance.{name}: contains NaN or infinite values")
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Compliance:
+    """A linear compliance operator on the film cells: ``u = local ⊙ P + modes @ (weights.T @ P)``.
+
+    ``local`` (n,) [m/Pa]: diagonal (local, elastic-foundation) part. ``modes`` (n, m) [m/Pa] and
+    ``weights`` (n, m) [-]: the non-local part as a sum of m rank-one terms (m may be 0).
+    ``description``: one line saying where the operator comes from. ``dense`` (n, n) [m/Pa] or
+    None: when the operator is given as a full matrix (a user file), ``dense`` *is* the operator
+    (:meth:`apply` and :meth:`matrix` use it) and ``local``/``modes``/``weights`` are empty (zeros,
+    m = 0); :meth:`low_rank` turns it into the local + low-rank form without ``dense``.
+    ``truncation_error``: for an operator made by :meth:`low_rank`, the spectral norm of the
+    dropped part divided by the spectral norm of the non-local part before truncation
+    (σ_{r+1}/σ_1; 0 when exact).
+
+    All arrays are copied and read-only.
+    """
+
+    local: np.ndarray
+    modes: np.ndarray
+    weights: np.ndarray
+    description: str = ""
+    dense: np.ndarray | None = None
+    truncation_error: float = 0.0
+
+    def __post_init__(self):
+        local = _frozen(self.local, name="local")
+        if local.ndim != 1:
+            raise ValueError(f"Compliance.local: shape {local.shape}, expected (n,)")
+        n = local.size
+        modes = np.asarray(self.modes, float)
+        if modes.size == 0:
+            modes = np.zeros((n, 0))
+        modes = _frozen(modes, name="modes")
+        if modes.ndim != 2 or modes.shape[0] != n:
+            raise ValueError(f"Compliance.modes: shape {modes.shape}, expected ({n}, m)")
+        weights = np.asarray(self.weights, float)
+        if weights.size == 0:
+            weights = np.zeros((n, 0))
+        weights = _frozen(weights, modes.shape, "weights")
+        object.__setattr__(self, "local", local)
+        object.__setattr__(self, "modes", modes)
+        object.__setattr__(self, "weights", weights)
+        if self.dense is not None:
+            object.__setattr__(self, "dense", _frozen(self.dense, (n, n), "dense"))
+        object.__setattr__(self, "description", str(self.description))
+        object.__setattr__(self, "truncation_error", float(self.truncation_error))
+
+    # -- size ----------------------------------------------------------------------------------
+    @property
+    def n_cells(self) -> int:
+        return self.local.size
+
+    @property
+    def n_modes(self) -> int:
+        """m, the number of rank-one non-local terms (0 for a local or a dense operator)."""
+        return self.modes.shape[1]
+
+    @property
+    def is_local(self) -> bool:
+        """Purely diagonal (no modes, no dense matrix)."""
+        return self.dense is None and self.n_modes == 0
+
+    # -- use -----------------------------------------------------------------------------------
+    def apply(self, pressure) -> np.ndarray:
+        """u [m] for the cell pressures P [Pa]: shape (n,) or (n, k) (k load cases)."""
+        p = np.asarray(pressure, float)
+        if p.shape[:1] != (self.n_cells,) or p.ndim > 2:
+            raise ValueError(f"Compliance.apply: pressure of shape {p.shape}, expected "
+                             f"({self.n_cells},) or ({self.n_cells}, k)")
+        if self.dense is not None:
+            return self.dense @ p
+        loc = self.local if p.ndim == 1 else self.local[:, None]
+        return loc * p + self.modes @ (self.weights.T @ p)
+
+    def matrix(self) -> np.ndarray:
+        """The dense (n, n) matrix C with u = C @ P (a new, writable array)."""
+        if self.dense is not None:
+            return np.array(self.dense)
+        return np.diag(self.local) + self.modes @ self.weights.T
+
+    def low_rank(self, rel_tol: float | None = None, max_modes: int | None = None
+                 ) -> "Compliance":
+        """The local part plus a truncated SVD of the non-local part.
+
+        The non-local part is ``modes @ weights.T`` (for a dense operator: the matrix without its
+        diagonal, the diagonal becoming ``local``). Singular values σ_i ≤ rel_tol·σ_1 are dropped
+        and at most ``max_modes`` are kept. ``truncation_error`` of the result is σ_{r+1}/σ_1, the
+        spectral norm of the dropped part relative to that of the whole non-local part (0 when
+        nothing is dropped); ``description`` reports it too.
+        """
+        if rel_tol is not None and not (math.isfinite(rel_tol) and 0.0 <= rel_tol < 1.0):
+            raise ValueError(f"low_rank: rel_tol = {rel_tol!r}: must be in [0, 1)")
+        if max_modes is not None and (isinstance(max_modes, bool) or int(max_modes) != max_modes
+                                      or max_modes < 0):
+            raise ValueError(f"low_rank: max_modes = {max_modes!r}: must be an integer >= 0")
+        if self.dense is not None:
+            local = np.diag(self.dense).copy()
+            u, s, vt = np.linalg.svd(self.dense - np.diag(local))
+            v = vt.T
+        else:
+            local = self.local
+            if self.n_modes == 0:
+                return self
+            q1, r1 = np.linalg.qr(self.modes)
+            q2, r2 = np.linalg.qr(self.weights)
+            uk, s, vkt = np.linalg.svd(r1 @ r2.T)
+            u, v = q1 @ uk, q2 @ vkt.T
+        keep = s.size
+        if s.size and s[0] > 0.0:
+            if rel_tol is not None:
+                keep = int(np.count_nonzero(s > rel_tol * s[0]))
+        else:
+            keep = 0
+        if max_modes is not None:
+            keep = min(keep, int(max_modes))
+        err = float(s[keep] / s[0]) if keep < s.size and s[0] > 0.0 else 0.0
+        return Compliance(local, u[:, :keep] * s[:keep], v[:, :keep],
+                          f"{self.description} [rank {keep}, dropped/full = {err:.3g}]",
+                          truncation_error=err)
+
+    def __str__(self) -> str:
+        kind = "dense" if self.dense is not None else f"{self.n_modes} modes"
+        lmax = float(np.max(np.abs(self.local))) if self.n_cells else 0.0
+        return (f"Compliance({self.description}; {self.n_cells} cells, {kind}, "
+                f"max local {lmax:.3g} m/Pa)")
+
+
+# ----------------------------------------------------------------------------------------------
+# material helpers
+# ----------------------------------------------------------------------------------------------
+def _check_material(name: str, modulus, poisson, allow_half=False):
+    if not (isinstance(modulus, (int, float, np.floating)) and math.isfinite(modulus)
+            and modulus > 0):
+        raise ValueError(f"{name} modulus = {modulus!r}: must be a positive Young's modulus (Pa)")
+    if not (isinstance(poisson, (int, float, np.floating)) and math.isfinite(poisson)
+            and -1.0 < poisson < 0.5):
+        raise ValueError(f"{name} Poisson ratio = {poisson!r}: must be in (-1, 0.5)")
+
+
+def constrained_modulus(modulus: float, poisson: float) -> float:
+    """E_c = E(1−ν)/((1+ν)(1−2ν)), the P-wave (oedometric) modulus of a laterally constrained
+    column [Pa]."""
+    _check_material("liner", modulus, poisson)
+    return modulus * (1.0 - poisson) / ((1.0 + poisson) * (1.0 - 2.0 * poisson))
+
+
+def _lame_ratio(poisson: float, plane: str) -> float:
+    """k = λ/μ of the 2-D problem: 2ν/(1−2ν) in plane strain, 2ν/(1−ν) in plane stress."""
+    if plane == "strain":
+        return 2.0 * poisson / (1.0 - 2.0 * poisson)
+    if plane == "stress":
+        return 2.0 * poisson / (1.0 - poisson)
+    raise ValueError(f"plane = {plane!r}: must be one of {', '.join(map(repr, PLANES))}")
+
+
+# ----------------------------------------------------------------------------------------------
+# B. thin liner (elastic foundation)
+# ----------------------------------------------------------------------------------------------
+def thin_liner_compliance(grid, thickness: float, modulus: float, poisson: float) -> Compliance:
+    """A thin liner bonded to a rigid backing: u = t·P/E_c in every cell (Winkler foundation).
+
+    Each column of the liner is compressed without lateral strain (its neighbours are compressed
+    alike and the backing holds it), hence the constrained modulus E_c = E(1−ν)/((1+ν)(1−2ν)).
+    Valid when the liner is thin compared with the length over which the pressure varies
+    (t ≪ R/n for a mode n, t ≪ cell size for a cell-to-cell variation). The shaft contributes no
+    local term: a solid steel shaft's compliance is non-local (its deformation under a load patch
+    spreads over lengths of order R) and small next to a soft liner's; use :func:`ring_compliance`
+    with ``shaft_modulus`` to include it.
+    """
+    if not (isinstance(thickness, (int, float, np.floating)) and math.isfinite(thickness)
+            and thickness > 0):
+        raise ValueError(f"liner thickness = {thickness!r}: must be a positive length (m)")
+    ec = constrained_modulus(modulus, poisson)
+    n = grid.n_cells
+    return Compliance(np.full(n, thickness / ec), np.zeros((n, 0)), np.zeros((n, 0)),
+                      f"thin liner t = {thickness:.4g} m, E = {modulus:.4g} Pa, "
+                      f"nu = {poisson:.4g} (E_c = {ec:.4g} Pa)")
+
+
+# ----------------------------------------------------------------------------------------------
+# C. Michell ring solution per Fourier mode
+# ----------------------------------------------------------------------------------------------
+# Displacements u_r = U(ρ) cos nθ, u_θ = V(ρ) sin nθ in ρ = r/a. A basis solution is
+# U = ρ^λ (p_a ln ρ + q_a), V = ρ^λ (p_b ln ρ + q_b); the power solutions (p = 0) have λ a root of
+# det M(λ) = 0 (Navier's equations), λ = n+1, n−1, 1−n, −1−n, i.e. the displacements of Michell's
+# stress-function terms r^(n+2), r^n, r^(2−n), r^(−n) cos nθ. For n = 1 the root λ = 0 is double:
+# translation plus a logarithmic solution (Michell's r·θ·sin θ, r·ln r·cos θ terms, single valued
+# in displacement). n = 0 is Lamé's U = Aρ + B/ρ.
+def _m_row1(lam, n, k):
+    """Row 1 (radial equilibrium) of M(λ): M11, M12."""
+    return (lam * lam - 1.0) * (k + 2.0) - n * n, n * ((lam - 1.0) * (k + 1.0) - 2.0)
+
+
+def _null_vector(lam, n, k):
+    """(a, b) with M(λ)(a, b) = 0, from the radial-equilibrium row."""
+    m11, m12 = _m_row1(lam, n, k)
+    v = np.array([m12, -m11])
+    return v / np.max(np.abs(v))
+
+
+def _basis(n: int, k: float, beta: float, solid: bool):
+    """Basis solutions as (λ, p, q, scale) with the displacement scale·ρ^λ(p ln ρ + q)."""
+    if n == 0:
+        lams = (1.0,) if solid else (1.0, -1.0)
+        return [(lam, np.zeros(2), np.array([1.0, 0.0]), 1.0 if lam < 0 else beta ** -lam)
+                for lam in lams]
+    if n == 1:
+        if solid:
+            raise ValueError("n = 1 of a solid disc is a rigid translation")
+        m11, m12 = _m_row1(0.0, 1, k)
+        v0 = np.array([m12, -m11])
+        dv0 = np.array([k + 1.0, 0.0])  # d/dλ (M12, −M11) at λ = 0, n = 1
+        s = np.max(np.abs(v0))
+        return [(2.0, np.zeros(2), _null_vector(2.0, 1, k), beta ** -2.0),
+                (-2.0, np.zeros(2), _null_vector(-2.0, 1, k), 1.0),
+                (0.0, np.zeros(2), v0 / s, 1.0),
+                (0.0, v0 / s, dv0 / s, 1.0)]
+    lams = (n + 1.0, n - 1.0) if solid else (n + 1.0, n - 1.0, 1.0 - n, -1.0 - n)
+    return [(lam, np.zeros(2), _null_vector(lam, n, k), 1.0 if lam < 0 else beta ** -lam)
+            for lam in lams]
+
+
+def _fields(sol, n, k, rho):
+    """(U, V, σ_rr/μ, σ_rθ/μ) of one basis solution at ρ (cos/sin factors left out)."""
+    lam, p, q, scale = sol
+    L = math.log(rho)
+    f = scale * rho ** (lam - 1.0)
+    pa, pb = p
+    qa, qb = q
+    u = scale * rho ** lam * (pa * L + qa)
+    v = scale * rho ** lam * (pb * L + qb)
+    err = f * (lam * pa * L + lam * qa + pa)
+    ett = f * ((pa + n * pb) * L + qa + n * qb)
+    grt = f * ((-n * pa + (lam - 1.0) * pb) * L + (-n * qa + (lam - 1.0) * qb + pb))
+    return u, v, k * (err + ett) + 2.0 * err, grt
+
+
+def _mode_solution(n, k, beta, outer):
+    """Coefficients of the basis for σ_rr(1) = −1 (unit pressure/μ), σ_rθ(1) = 0 and the outer
+    condition ('rigid': U = V = 0 at ρ = β; 'free': σ_rr = σ_rθ = 0 at ρ = β; 'solid': none)."""
+    solid = outer == "solid"
+    basis = _basis(n, k, beta, solid)
+    rows, rhs = [], []
+    inner = [_fields(s, n, k, 1.0) for s in basis]
+    rows.append([f[2] for f in inner]); rhs.append(-1.0)
+    if n > 0:
+        rows.append([f[3] for f in inner]); rhs.append(0.0)
+    if not solid:
+        out = [_fields(s, n, k, beta) for s in basis]
+        if outer == "rigid":
+            rows.append([f[0] for f in out]); rhs.append(0.0)
+            if n > 0:
+                rows.append([f[1] for f in out]); rhs.append(0.0)
+        else:
+            rows.append([f[2] for f in out]); rhs.append(0.0)
+            if n > 0:
+                rows.append([f[3] for f in out]); rhs.append(0.0)
+    c = np.linalg.solve(np.array(rows), np.array(rhs))
+    return basis, c
+
+
+def ring_mode_compliance(n: int, inner_radius: float, outer_radius: float, modulus: float,
+                         poisson: float, housing: str = "rigid", plane: str = "strain") -> float:
+    """Outward radial displacement of the bore of a ring, per unit pressure p·cos nθ on the bore.
+
+    The ring a ≤ r ≤ b (a = ``inner_radius``) carries σ_rr(a) = −p cos nθ, σ_rθ(a) = 0; its outer
+    surface is clamped (``housing="rigid"``: u_r = u_θ = 0) or traction-free (``"free"``). Exact
+    2-D linear elasticity (plane strain or plane stress). Returns u_r(a)/p [m/Pa]. For a free ring
+    n = 1 is not equilibrated (the net force goes to the support): 0 is returned (see
+    docs/elastic.md).
+    """
+    n = _check_mode(n)
+    _check_material("shell", modulus, poisson)
+    if not (0 < inner_radius < outer_radius and math.isfinite(outer_radius)):
+        raise ValueError(f"ring radii {inner_radius!r}, {outer_radius!r}: need 0 < inner < outer")
+    if housing not in HOUSINGS:
+        raise ValueError(f"housing = {housing!r}: must be one of {', '.join(map(repr, HOUSINGS))}")
+    if housing == "free" and n == 1:
+        return 0.0
+    k = _lame_ratio(poisson, plane)
+    mu = modulus / (2.0 * (1.0 + poisson))
+    beta = outer_radius / inner_radius
+    basis, c = _mode_solution(n, k, beta, housing)
+    u = sum(ci * _fields(s, n, k, 1.0)[0] for ci, s in zip(c, basis))
+    return float(u * inner_radius / mu)
+
+
+def shaft_mode_compliance(n: int, radius: float, modulus: float, poisson: float,
+                          plane: str = "strain") -> float:
+    """Inward radial displacement of a solid elastic cylinder's surface per unit pressure
+    p·cos nθ on it [m/Pa]. n = 0: Lamé's solid disc, (1+ν)(1−2ν)R/E in plane strain; n = 1 is a
+    rigid-body translation (carried by the shaft's equation of motion): 0; n ≥ 2: Michell."""
+    n = _check_mode(n)
+    _check_material("shaft", modulus, poisson)
+    if not (0 < radius and math.isfinite(radius)):
+        raise ValueError(f"shaft radius = {radius!r}: must be positive")
+    if n == 1:
+        return 0.0
+    k = _lame_ratio(poisson, plane)
+    mu = modulus / (2.0 * (1.0 + poisson))
+    basis, c = _mode_solution(n, k, 1.0, "solid")
+    u = sum(ci * _fields(s, n, k, 1.0)[0] for ci, s in zip(c, basis))
+    return float(-u * radius / mu)
+
+
+def _check_mode(n) -> int:
+    if isinstance(n, bool) or int(n) != n or n < 0:
+        raise ValueError(f"Fourier mode n = {n!r}: must be an integer >= 0")
+    return int(n)
+
+
+def fourier_modes(nc: int, max_mode: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal discrete Fourier vectors on the cell-centre angles θ_i = (i + ½)·2π/nc.
+
+    Returns (phi (nc, m), order (m,)): columns 1/√nc; √(2/nc)·cos nθ, √(2/nc)·sin nθ for
+    1 ≤ n < nc/2; and for even nc the Nyquist n = nc/2, where only sin nθ_i = ±1 is non-zero on
+    the cell centres, 1/√nc·sin nθ. ``order`` gives n of each column.
+    """
+    top = nc // 2 if max_mode is None else min(int(max_mode), nc // 2)
+    theta = (np.arange(nc) + 0.5) * 2.0 * np.pi / nc
+    cols, order = [np.full(nc, 1.0 / math.sqrt(nc))], [0]
+    for n in range(1, top + 1):
+        if 2 * n == nc:
+            s = np.sin(n * theta)
+            cols.append(s / np.linalg.norm(s)); order.append(n)
+        else:
+            for f in (np.cos(n * theta), np.sin(n * theta)):
+                cols.append(f * math.sqrt(2.0 / nc)); order.append(n)
+    return np.column_stack(cols), np.array(order)
+
+
+def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float,
+                    housing: str = "rigid", shaft_modulus: float | None = None,
+                    shaft_poisson: float | None = None, max_mode: int | None = None,
+                    plane: str = "strain") -> Compliance:
+    """The shell as an elastic ring R ≤ r ≤ R + t in a rigid (clamped) or no (free) housing.
+
+    Every axial row of cells deforms with the exact 2-D (plane strain per slice, or plane stress)
+    Fourier compliance c_n of its own circumferential pressure: with the orthonormal discrete
+    Fourier vectors φ of :func:`fourier_modes`, u_row = Σ φ c_n φᵀ P_row. Modes n = 0 …
+    ``max_mode`` (default nc//2, all the grid resolves). ``modes`` = φ·c_n, ``weights`` = φ, one
+    pair per (n, cos/sin, axial row), so a load cos nθ on the cell centres gives exactly
+    c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same plane assumption) adds its
+    inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid translation). A free ring has no
+    n = 1 term (its net force is reacted by the support). ``local`` is zero.
+    """
+    if not (isinstance(shell_thickness, (int, float, np.floating))
+            and math.isfinite(shell_thickness) and shell_thickness > 0):
+        raise ValueError(f"shell thickness = {shell_thickness!r}: must be a positive length (m)")
+    if max_mode is not None and (isinstance(max_mode, bool) or int(max_mode) != max_mode
+                                 or max_mode < 0):
+        raise ValueError(f"max_mode = {max_mode!r}: must be an integer >= 0")
+    if (shaft_modulus is None) != (shaft_poisson is None):
+        raise ValueError("shaft_modulus and shaft_poisson must be given together")
+    _lame_ratio(0.0, plane)  # checks `plane`
+    nc, na, a = grid.circumferential, grid.axial, grid.radius
+    phi, order = fourier_modes(nc, max_mode)
+    cn = {}
+    for n in np.unique(order):
+        c = ring_mode_compliance(int(n), a, a + shell_thickness, modulus, poisson, housing, plane)
+        if shaft_modulus is not None:
+            c += shaft_mode_compliance(int(n), a, shaft_modulus, shaft_poisson, plane)
+        cn[int(n)] = c
+    c_col = np.array([cn[int(n)] for n in order])
+    keep = c_col != 0.0
+    phi, c_col = phi[:, keep], c_col[keep]
+    m1 = phi.shape[1]
+    # column (mode l, axial row j) holds phi[:, l] on the cells i·na + j
+    weights = np.zeros((nc, na, m1, na))
+    for j in range(na):
+        weights[:, j, :, j] = phi
+    weights = weights.reshape(nc * na, m1 * na)
+    modes = weights * np.repeat(c_col, na)[None, :]
+    shaft = "" if shaft_modulus is None else (
+        f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
+    top = int(order.max()) if order.size else 0
+    return Compliance(np.zeros(nc * na), modes, weights,
+                      f"ring t = {shell_thickness:.4g} m, E = {modulus:.4g} Pa, "
+                      f"nu = {poisson:.4g}, {housing} housing, plane {plane}{shaft}, "
+                      f"n <= {top}")
+
+
+# ----------------------------------------------------------------------------------------------
+# D. user compliance files
+# ----------------------------------------------------------------------------------------------
+class ComplianceFileError(ValueError):
+    """A compliance file that cannot be used: names the file, the array, the value and what is
+    accepted (attributes ``path``, ``array``, ``value``, ``accepted``)."""
+
+    def __init__(self, path, array: str, value, accepted: str):
+        self.path, self.array, self.value, self.accepted = os.fspath(path), array, value, accepted
+        super().__init__(f"{self.path}: {array} = {value}: {accepted}")
+
+
+FILE_ARRAYS = ("theta", "y", "compliance")
+
+
+def save_compliance(path, theta, y, compliance) -> None:
+    """Write a compliance file (see :func:`load_compliance` and docs/elastic.md)."""
+    np.savez(path, theta=np.asarray(theta, float), y=np.asarray(y, float),
+             compliance=np.asarray(compliance, float))
+
+
+def _periodic_weights(src, dst):
+    """(n_dst, n_src) periodic linear interpolation in angle (2π period)."""
+    two_pi = 2.0 * np.pi
+    n = src.size
+    w = np.zeros((dst.size, n))
+    if n == 1:
+        w[:, 0] = 1.0
+        return w
+    base = src[0]
+    s = src - base
+    d = np.mod(dst - base, two_pi)
+    # interval [s[i], s[i+1]] with s[n] = 2π (wrap)
+    ext = np.append(s, two_pi)
+    idx = np.clip(np.searchsorted(ext, d, side="right") - 1, 0, n - 1)
+    t = (d - ext[idx]) / (ext[idx + 1] - ext[idx])
+    rows = np.arange(dst.size)
+    w[rows, idx] += 1.0 - t
+    w[rows, (idx + 1) % n] += t
+    return w
+
+
+def _linear_weights(src, dst):
+    """(n_dst, n_src) linear interpolation, constant beyond the end nodes."""
+    n = src.size
+    w = np.zeros((dst.size, n))
+    if n == 1:
+        w[:, 0] = 1.0
+        return w
+    d = np.clip(dst, src[0], src[-1])
+    idx = np.clip(np.searchsorted(src, d, side="right") - 1, 0, n - 2)
+    t = (d - src[idx]) / (src[idx + 1] - src[idx])
+    rows = np.arange(dst.size)
+    w[rows, idx] += 1.0 - t
+    w[rows, idx + 1] += t
+    return w
+
+
+def interpolation_matrix(src_theta, src_y, dst_theta, dst_y) -> np.ndarray:
+    """(n_dst, n_src) matrix interpolating a node field (flat order θ slow, y fast) from the
+    (src_theta × src_y) nodes to the (dst_theta × dst_y) nodes: periodic-linear in θ, linear in y
+    (constant beyond the outermost y nodes). Exact (the identity) on identical node sets."""
+    st, sy, dt, dy = (np.asarray(a, float) for a in (src_theta, src_y, dst_theta, dst_y))
+    wt = _periodic_weights(st, dt)
+    wy = _linear_weights(sy, dy)
+    return np.kron(wt, wy)
+
+
+def _grid_nodes(grid):
+    return grid.theta, grid.y
+
+
+def load_compliance(path, grid) -> Compliance:
+    """Read a user compliance file (``.npz``) and map it onto the film grid.
+
+    Format (docs/elastic.md): ``theta`` (nθ,) rad, strictly increasing, spanning less than one
+    period, in the jbopt angle convention (from the load direction, positive in the direction of
+    rotation; any offset, e.g. [−π, π), is allowed); ``y`` (ny,) m, strictly increasing, axial
+    positions measured from mid-width (y ∈ [−B/2, B/2], as the film grid), covering the bearing
+    width: the outermost nodes lie at the edges or at most half an end spacing inside them;
+    ``compliance`` (nθ·ny, nθ·ny) m/Pa with the jbopt flat order k = i·ny + j (θ index slow, y
+    fast): u_k = Σ_l C_kl P_l, P_l the pressure at node l (C contains the tributary areas).
+    Checks raise :class:`ComplianceFileError`. On the same nodes the matrix is used exactly; else
+    C_model = Q C_file S with S (file nodes ← cells) and Q (cells ← file nodes) interpolating
+    periodic-linearly in θ and linearly in y.
+    """
+    path = os.fspath(path)
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            data = {k: np.array(f[k]) for k in f.files}
+    except FileNotFoundError:
+        raise ComplianceFileError(path, "(file)", "missing", "no such file") from None
+    except (OSError, ValueError) as exc:
+        raise ComplianceFileError(path, "(file)", "unreadable",
+                                  f"must be an .npz archive written by numpy.savez "
+                                  f"(save_compliance): {exc}") from None
+    for name in FILE_ARRAYS:
+        if name not in data:
+            raise ComplianceFileError(path, name, "missing",
+                                      f"the file must hold the arrays {', '.join(FILE_ARRAYS)} "
+                                      f"(found: {', '.join(sorted(data)) or 'none'})")
+    arrays = {}
+    for name in FILE_ARRAYS:
+        a = data[name]
+        if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
+            raise ComplianceFileError(path, name, f"dtype {a.dtype}", "must be real numbers")
+        a = a.astype(float)
+        if not np.all(np.isfinite(a)):
+            bad = np.argwhere(~np.isfinite(a))[0]
+            raise ComplianceFileError(path, name, f"{a[tuple(bad)]} at index {tuple(bad)}",
+                                      "must be finite (no NaN or infinite values)")
+        arrays[name] = a
+    theta, y, c = arrays["theta"], arrays["y"], arrays["compliance"]
+    for name, a, lo in (("theta", theta, 3), ("y", y, 2)):
+        if a.ndim != 1 or a.size < lo:
+            raise ComplianceFileError(path, name, f"shape {a.shape}",
+                                      f"must be a 1-D array of at least {lo} values")
+        if np.any(np.diff(a) <= 0.0):
+            i = int(np.flatnonzero(np.diff(a) <= 0.0)[0])
+            raise ComplianceFileError(path, name, f"{a[i]!r} followed by {a[i + 1]!r} "
+                                      f"(index {i})", "must be strictly increasing")
+    span = theta[-1] - theta[0]
+    if span >= 2.0 * np.pi:
+        raise ComplianceFileError(path, "theta", f"[{theta[0]:.6g}, {theta[-1]:.6g}] rad",
+                                  "must lie within one period: theta[-1] - theta[0] < 2*pi "
+                                  "(do not repeat the first node at +2*pi)")
+    n = theta.size * y.size
+    if c.ndim != 2 or c.shape[0] != c.shape[1]:
+        raise ComplianceFileError(path, "compliance", f"shape {c.shape}",
+                                  f"must be a square matrix ({n}, {n}) = (len(theta)*len(y))^2")
+    if c.shape[0] != n:
+        raise ComplianceFileError(path, "compliance", f"shape {c.shape}",
+                                  f"must be ({n}, {n}): len(theta) = {theta.size} times "
+                                  f"len(y) = {y.size} nodes")
+    diag = np.diag(c)
+    if np.any(diag < 0.0):
+        i = int(np.flatnonzero(diag < 0.0)[0])
+        raise ComplianceFileError(path, "compliance", f"diagonal entry [{i}, {i}] = {diag[i]!r}",
+                                  "the diagonal must be >= 0 m/Pa (a pressure cannot close the "
+                                  "gap at its own node)")
+    half = 0.5 * grid.width
+    slack = 1e-9 * grid.width
+    lo_ok = -half - slack <= y[0] <= -half + 0.5 * (y[1] - y[0]) + slack
+    hi_ok = half - 0.5 * (y[-1] - y[-2]) - slack <= y[-1] <= half + slack
+    if not (lo_ok and hi_ok):
+        raise ComplianceFileError(
+            path, "y", f"[{y[0]:.6g}, {y[-1]:.6g}] m",
+            f"must cover the bearing width {grid.width:.6g} m with y from mid-width, i.e. span "
+            f"[{-half:.6g}, {half:.6g}] m (end nodes at the edges or at most half a node spacing "
+            f"inside): the file is for a different bearing or measures y from an edge")
+    gt, gy = _grid_nodes(grid)
+    same = (theta.size == gt.size and y.size == gy.size
+            and np.allclose(theta, gt, rtol=0, atol=1e-12)
+            and np.allclose(y, gy, rtol=0, atol=1e-12 * grid.width))
+    name = os.path.basename(path)
+    if same:
+        cm = c
+        how = "same grid"
+    else:
+        q = interpolation_matrix(theta, y, gt, gy)  # cells <- file nodes
+        s = interpolation_matrix(gt, gy, theta, y)  # file nodes <- cells
+        cm = q @ c @ s
+        how = f"interpolated from {theta.size}x{y.size} nodes"
+    return Compliance(np.zeros(grid.n_cells), np.zeros((grid.n_cells, 0)),
+                      np.zeros((grid.n_cells, 0)), f"file {name} ({how})", dense=cm)
+
+
+# ----------------------------------------------------------------------------------------------
+# E. from a problem
+# ----------------------------------------------------------------------------------------------
+def compliance_for(problem, grid) -> Compliance | None:
+    """The compliance of ``problem.elasticity`` on ``grid`` (None for the rigid model).
+
+    ring and file models are truncated by :meth:`Compliance.low_rank` when the section gives
+    ``modes`` (max number kept) or ``rel_tol``.
+    """
+    e = getattr(problem, "elasticity", None)
+    if e is None or e.model == "rigid":
+        return None
+    if e.model == "thin_liner":
+        return thin_liner_compliance(grid, e.liner_thickness, e.liner_modulus, e.liner_poisson)
+    if e.model == "ring":
+        c = ring_compliance(grid, e.shell_thickness, e.shell_modulus, e.shell_poisson,
+                            e.housing, e.shaft_modulus, e.shaft_poisson, e.max_mode, e.plane)
+    elif e.model == "file":
+        c = load_compliance(e.file, grid)
+    else:  # pragma: no cover - Elasticity checks the model
+        raise ValueError(f"elasticity.model = {e.model!r}")
+    if e.modes is not None or e.rel_tol is not None:
+        c = c.low_rank(e.rel_tol, e.modes)
+    return c
