@@ -541,9 +541,12 @@ def load_compliance(path, grid) -> Compliance:
             raise ComplianceFileError(path, name, f"dtype {a.dtype}", "must be real numbers")
         a = a.astype(float)
         if not np.all(np.isfinite(a)):
-            bad = np.argwhere(~np.isfinite(a))[0]
-            raise ComplianceFileError(path, name, f"{a[tuple(bad)]} at index {tuple(bad)}",
-                                      "must be finite (no NaN or infinite values)")
+            bad = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0])
+            count = int(np.count_nonzero(~np.isfinite(a)))
+            where = bad if a.ndim != 1 else bad[0]
+            raise ComplianceFileError(path, name, f"{a[bad]} at index {where}",
+                                      f"must be finite (no NaN or infinite values; {count} "
+                                      f"found)")
         arrays[name] = a
     theta, y, c = arrays["theta"], arrays["y"], arrays["compliance"]
     for name, a, lo in (("theta", theta, 3), ("y", y, 2)):
