@@ -26,6 +26,7 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse
 
 __all__ = [
     "Compliance", "ComplianceFileError", "thin_liner_compliance", "constrained_modulus",
@@ -154,10 +155,17 @@ class Compliance:
             local = self.local
             if self.n_modes == 0:
                 return self
-            q1, r1 = np.linalg.qr(self.modes)
-            q2, r2 = np.linalg.qr(self.weights)
-            uk, s, vkt = np.linalg.svd(r1 @ r2.T)
-            u, v = q1 @ uk, q2 @ vkt.T
+            diag = self._orthonormal_diagonal()
+            if diag is not None:  # modes = weights·diag(c), weights orthonormal: σ = |c|
+                order = np.argsort(-np.abs(diag), kind="stable")
+                s = np.abs(diag[order])
+                v = self.weights[:, order]
+                u = v * np.sign(diag[order])
+            else:
+                q1, r1 = np.linalg.qr(self.modes)
+                q2, r2 = np.linalg.qr(self.weights)
+                uk, s, vkt = np.linalg.svd(r1 @ r2.T)
+                u, v = q1 @ uk, q2 @ vkt.T
         keep = s.size
         if s.size and s[0] > 0.0:
             if rel_tol is not None:
@@ -170,6 +178,26 @@ class Compliance:
         return Compliance(local, u[:, :keep] * s[:keep], v[:, :keep],
                           f"{self.description} [rank {keep}, dropped/full = {err:.3g}]",
                           truncation_error=err)
+
+    def _orthonormal_diagonal(self) -> np.ndarray | None:
+        """c when modes = weights·diag(c) with orthonormal, sparse weight columns (the Fourier
+        form of :func:`ring_compliance`), else None. Checked, so any operator may pass here."""
+        w, m = self.weights, self.modes
+        if np.count_nonzero(w) > 0.25 * w.size:
+            return None
+        norms = np.einsum("ij,ij->j", w, w)
+        if not np.allclose(norms, 1.0, rtol=0, atol=1e-12):
+            return None
+        c = np.einsum("ij,ij->j", m, w)
+        scale = max(float(np.max(np.abs(c))), 1e-300)
+        if not np.allclose(m, w * c, rtol=0, atol=1e-12 * scale):
+            return None
+        ws = scipy.sparse.csc_matrix(w)
+        gram = (ws.T @ ws).tocoo()
+        off = gram.row != gram.col
+        if off.any() and np.max(np.abs(gram.data[off])) > 1e-12:
+            return None
+        return c
 
     def __str__(self) -> str:
         kind = "dense" if self.dense is not None else f"{self.n_modes} modes"
@@ -385,7 +413,7 @@ def fourier_modes(nc: int, max_mode: int | None = None) -> tuple[np.ndarray, np.
 def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float,
                     housing: str = "rigid", shaft_modulus: float | None = None,
                     shaft_poisson: float | None = None, max_mode: int | None = None,
-                    plane: str = "strain") -> Compliance:
+                    plane: str = "strain", split_local: bool = True) -> Compliance:
     """The shell as an elastic ring R ≤ r ≤ R + t in a rigid (clamped) or no (free) housing.
 
     Every axial row of cells deforms with the exact 2-D (plane strain per slice, or plane stress)
@@ -395,7 +423,14 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     pair per (n, cos/sin, axial row), so a load cos nθ on the cell centres gives exactly
     c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same plane assumption) adds its
     inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid translation). A free ring has no
-    n = 1 term (its net force is reacted by the support). ``local`` is zero.
+    n = 1 term (its net force is reacted by the support).
+
+    ``split_local`` (default): when all the grid's modes are kept (``max_mode`` None or
+    ≥ nc//2) the Fourier vectors of a row are a complete orthonormal basis, Σ φφᵀ = I, so the
+    operator is written exactly as ``local`` = c_top (the compliance of the shortest wave the grid
+    resolves, n = nc//2) in every cell plus modes carrying c_n − c_top. The non-local part then
+    decays with n and :meth:`Compliance.low_rank` truncates it efficiently. Otherwise (or with
+    ``split_local=False``) ``local`` is zero and the modes carry c_n.
     """
     if not (isinstance(shell_thickness, (int, float, np.floating))
             and math.isfinite(shell_thickness) and shell_thickness > 0):
@@ -415,6 +450,10 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
             c += shaft_mode_compliance(int(n), a, shaft_modulus, shaft_poisson, plane)
         cn[int(n)] = c
     c_col = np.array([cn[int(n)] for n in order])
+    c_local = 0.0
+    if split_local and phi.shape[1] == nc:  # complete basis: Σ φ φᵀ = I
+        c_local = cn[nc // 2]
+        c_col = c_col - c_local
     keep = c_col != 0.0
     phi, c_col = phi[:, keep], c_col[keep]
     m1 = phi.shape[1]
@@ -427,7 +466,7 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     shaft = "" if shaft_modulus is None else (
         f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
     top = int(order.max()) if order.size else 0
-    return Compliance(np.zeros(nc * na), modes, weights,
+    return Compliance(np.full(nc * na, c_local), modes, weights,
                       f"ring t = {shell_thickness:.4g} m, E = {modulus:.4g} Pa, "
                       f"nu = {poisson:.4g}, {housing} housing, plane {plane}{shaft}, "
                       f"n <= {top}")

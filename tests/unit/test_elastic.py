@@ -322,7 +322,23 @@ def test_ring_matrix_symmetric_psd(housing):
     # no axial coupling: blocks between different axial rows vanish
     assert np.all(m.reshape(24, 3, 24, 3)[:, 0, :, 1] == 0.0)
     if housing == "free":  # the n = 1 modes are excluded
+        c = ring_compliance(g, 0.008, E, NU, housing, split_local=False)
         assert c.n_modes == (24 - 2) * 3
+        u = c.apply(np.repeat(np.cos(g.theta), 3))
+        assert np.abs(u).max() < 1e-13 * np.abs(m).max()  # orthogonality to rounding
+
+
+@pytest.mark.parametrize("housing", ["rigid", "free"])
+def test_split_local_is_the_same_operator(housing):
+    g = make_grid(nc=20, na=2)
+    a = ring_compliance(g, 0.01, E, NU, housing)
+    b = ring_compliance(g, 0.01, E, NU, housing, split_local=False)
+    assert np.all(a.local == a.local[0]) and a.local[0] > 0 and np.all(b.local == 0)
+    assert a.local[0] == ring_mode_compliance(10, g.radius, g.radius + 0.01, E, NU, housing)
+    # Σ φφᵀ = I to rounding of the orthonormal basis
+    np.testing.assert_allclose(a.matrix(), b.matrix(), rtol=0, atol=1e-13 * b.matrix().max())
+    capped = ring_compliance(g, 0.01, E, NU, housing, max_mode=9)  # incomplete: no split
+    assert np.all(capped.local == 0.0)
 
 
 def test_ring_max_mode_caps_the_modes():
@@ -357,7 +373,7 @@ def test_compliance_frozen_and_copied():
 def test_apply_matches_matrix_and_low_rank_reports_error():
     rng = np.random.default_rng(1)
     g = make_grid(nc=32, na=2)
-    c = ring_compliance(g, 0.005, E, NU, "free")
+    c = ring_compliance(g, 0.005, E, NU, "free", split_local=False)
     p = rng.normal(size=(g.n_cells, 3)) * 1e6
     np.testing.assert_allclose(c.apply(p), c.matrix() @ p, rtol=1e-12, atol=0)
     full = c.matrix()
@@ -371,6 +387,17 @@ def test_apply_matches_matrix_and_low_rank_reports_error():
         assert lr.truncation_error <= tol
     assert c.low_rank(max_modes=5).n_modes == 5
     assert c.low_rank(0.0).truncation_error < 1e-12
+    # the general (QR + SVD) route on the same operator, weights not recognised as orthonormal
+    gen = Compliance(c.local, c.modes * 2.0, c.weights * 0.5, "scaled").low_rank(1e-2)
+    assert gen.n_modes == c.low_rank(1e-2).n_modes
+    np.testing.assert_allclose(gen.matrix(), c.low_rank(1e-2).matrix(), rtol=0,
+                               atol=1e-10 * np.abs(full).max())  # QR/SVD rounding
+    # split operator: the truncation error is relative to its non-local part
+    sp = ring_compliance(g, 0.005, E, NU, "free")
+    lr = sp.low_rank(1e-2)
+    nonlocal_part = sp.matrix() - np.diag(sp.local)
+    drop = np.linalg.norm(sp.matrix() - lr.matrix(), 2) / np.linalg.norm(nonlocal_part, 2)
+    assert lr.truncation_error == pytest.approx(drop, rel=1e-8)
 
 
 def test_low_rank_of_dense_keeps_diagonal():
