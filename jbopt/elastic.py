@@ -612,7 +612,8 @@ def load_compliance(path, grid) -> Compliance:
     diag = np.diag(c)
     if np.any(diag < 0.0):
         i = int(np.flatnonzero(diag < 0.0)[0])
-        raise ComplianceFileError(path, "compliance", f"diagonal entry [{i}, {i}] = {diag[i]!r}",
+        raise ComplianceFileError(path, "compliance",
+                                  f"diagonal entry [{i}, {i}] = {float(diag[i])!r}",
                                   "the diagonal must be >= 0 m/Pa (a pressure cannot close the "
                                   "gap at its own node)")
     half = 0.5 * grid.width

@@ -228,6 +228,26 @@ def test_free_thin_ring_converges_to_curved_beam(plane, n):
     assert err_mid[-1] < 2e-3  # t/R = 0.005
 
 
+@pytest.mark.parametrize("nc", [64, 256])
+def test_free_thin_ring_under_diametral_forces(nc):
+    """Two opposite forces F (per unit width) pulling a thin ring apart, through the grid
+    assembly: ΔD along the load = (π/4 − 2/π) F R³/(EI), across it −(2/π − 1/2) F R³/(EI)
+    (Timoshenko, Strength of Materials; Roark). Each force is the pressure on one cell."""
+    a, t = 0.05, 0.005 * 0.05
+    g = make_grid(nc=nc, na=2, radius=a)
+    c = ring_compliance(g, t, E, NU, "free", plane="stress")
+    p = np.zeros((nc, 2))
+    p[[0, nc // 2], :] = 1e6
+    u = c.apply(p.ravel()).reshape(nc, 2)
+    np.testing.assert_array_equal(u[:, 0], u[:, 1])  # no axial coupling, same load per row
+    f = 1e6 * a * g.dtheta
+    flex = f * (a + 0.5 * t) ** 3 / (E * t ** 3 / 12)
+    along, across = u[0, 0] + u[nc // 2, 0], u[nc // 4, 0] + u[3 * nc // 4, 0]
+    # thin-ring theory O((t/R)²) ~ 1e-5 plus the modes beyond nc/2 (Σ n^-4 tail) ≤ 5e-5
+    assert along == pytest.approx((math.pi / 4 - 2 / math.pi) * flex, rel=2e-4)
+    assert across == pytest.approx(-(2 / math.pi - 0.5) * flex, rel=2e-4)
+
+
 @pytest.mark.parametrize("n", [0, 1, 2, 5])
 def test_thin_clamped_ring_converges_to_constrained_column(n):
     """A thin ring in a rigid housing (n t/R ≪ 1) is the thin liner: u = t p/E_c, error O(t/R)."""
@@ -609,7 +629,6 @@ def test_compliance_for_models(tmp_path):
     assert 0 < c.n_modes <= (2 * 8 - 1) * 4 and c.truncation_error <= 1e-3
     # file model, path relative to the problem file
     save_compliance(tmp_path / "comp.npz", g.theta, g.y, np.eye(g.n_cells) * 1e-14)
-    doc = with_elasticity({"model": "file", "file": "comp.npz", "modes": 3})
     text = problem_to_toml(problem_from_dict(rig_doc())) + '\n[elasticity]\nmodel = "file"\n' \
         'file = "comp.npz"\nmodes = 3\n'
     (tmp_path / "p.toml").write_text(text)
@@ -618,6 +637,5 @@ def test_compliance_for_models(tmp_path):
     c = compliance_for(p, g)
     np.testing.assert_allclose(c.local, 1e-14)
     assert c.n_modes == 0  # the identity has no non-local part
-    del doc
     with pytest.raises(ProblemError, match="elasticity.modes"):
         problem_from_dict(with_elasticity({"model": "file", "file": "x.npz", "modes": 1.5}))
