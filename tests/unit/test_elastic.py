@@ -174,8 +174,8 @@ def test_ring_against_michell_stress_function(plane, housing, n, beta):
     a = 0.05
     got = ring_mode_compliance(n, a, beta * a, E, NU, housing, plane)
     want = michell_ring(n, a, beta * a, E, NU, housing, plane)
-    # the reference's 4x4 system in raw powers r^(±n) loses ~β^(2n)·eps at n = 25: 1e-8
-    assert got == pytest.approx(want, rel=1e-8)
+    # two exact solutions; the reference's raw powers r^(±n) lose digits at n = 25 (3e-13 seen)
+    assert got == pytest.approx(want, rel=1e-10)
 
 
 @pytest.mark.parametrize("n", [2, 3, 10, 40])
@@ -194,7 +194,7 @@ def test_ring_against_numerical_navier(n, housing):
     a, b = 0.05, 0.07
     got = ring_mode_compliance(n, a, b, E, NU, housing)
     want = navier_bvp(n, a, b, E, NU, housing)
-    assert got == pytest.approx(want, rel=1e-6)  # solve_bvp collocation residual tol 1e-10
+    assert got == pytest.approx(want, rel=1e-8)  # solve_bvp tol 1e-10 (7e-11 seen)
 
 
 def test_free_ring_n1_is_excluded_and_shaft_n1_is_rigid():
@@ -225,7 +225,7 @@ def test_free_thin_ring_converges_to_curved_beam(plane, n):
     order_bore = np.log2(np.array(err_bore[:-1]) / err_bore[1:])
     assert np.all(np.abs(order_mid - 2.0) < 0.15)  # second order (shear + thickness terms)
     assert np.all(np.abs(order_bore - 1.0) < 0.15)  # first order (radius of the load line)
-    assert err_mid[-1] < 2e-3  # t/R = 0.005
+    assert err_mid[-1] < 3e-4  # t/R = 0.005: 1.9e-5 (n = 2) ... 1.8e-4 (n = 6)
 
 
 @pytest.mark.parametrize("nc", [64, 256])
