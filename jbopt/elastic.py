@@ -126,6 +126,22 @@ class Compliance:
         loc = self.local if p.ndim == 1 else self.local[:, None]
         return loc * p + self.modes @ (self.weights.T @ p)
 
+    def apply_symbolic(self, pressure):
+        """u for a CasADi column (SX or MX, n x 1): the same formula with constant matrices
+        (sparse ones where the arrays are mostly zero, as the ring model's weights)."""
+        import casadi as ca
+
+        if pressure.shape != (self.n_cells, 1):
+            raise ValueError(f"Compliance.apply_symbolic: pressure of shape {pressure.shape}, "
+                             f"expected ({self.n_cells}, 1)")
+        if self.dense is not None:
+            return ca.mtimes(_casadi_matrix(self.dense), pressure)
+        u = _casadi_matrix(self.local[:, None]) * pressure
+        if self.n_modes:
+            u = u + ca.mtimes(_casadi_matrix(self.modes),
+                              ca.mtimes(_casadi_matrix(self.weights.T), pressure))
+        return u
+
     def matrix(self) -> np.ndarray:
         """The dense (n, n) matrix C with u = C @ P (a new, writable array)."""
         if self.dense is not None:
@@ -204,6 +220,18 @@ class Compliance:
         lmax = float(np.max(np.abs(self.local))) if self.n_cells else 0.0
         return (f"Compliance({self.description}; {self.n_cells} cells, {kind}, "
                 f"max local {lmax:.3g} m/Pa)")
+
+
+def _casadi_matrix(a: np.ndarray):
+    """A casadi DM of a 2-D array: sparse (structural zeros dropped) when at most a quarter of it
+    is non-zero."""
+    import casadi as ca
+
+    if np.count_nonzero(a) <= 0.25 * a.size:
+        sp = scipy.sparse.csc_matrix(a)
+        pattern = ca.Sparsity(a.shape[0], a.shape[1], sp.indptr.tolist(), sp.indices.tolist())
+        return ca.DM(pattern, sp.data.tolist())
+    return ca.DM(np.ascontiguousarray(a))
 
 
 # ----------------------------------------------------------------------------------------------

@@ -420,6 +420,22 @@ def test_apply_matches_matrix_and_low_rank_reports_error():
     assert lr.truncation_error == pytest.approx(drop, rel=1e-8)
 
 
+def test_apply_symbolic_matches_numeric():
+    ca = pytest.importorskip("casadi")
+    g = make_grid(nc=16, na=3)
+    rng = np.random.default_rng(4)
+    p = rng.normal(size=g.n_cells) * 1e6
+    a = rng.normal(size=(g.n_cells, g.n_cells))
+    dense = Compliance(np.zeros(g.n_cells), np.zeros((g.n_cells, 0)), np.zeros((g.n_cells, 0)),
+                       "dense", dense=a @ a.T * 1e-16)
+    for c in (ring_compliance(g, 0.01, E, NU), thin_liner_compliance(g, 1e-3, 70e9, 0.33),
+              dense):
+        x = ca.SX.sym("p", g.n_cells)
+        f = ca.Function("u", [x], [c.apply_symbolic(x)])
+        np.testing.assert_allclose(np.array(f(p)).ravel(), c.apply(p), rtol=1e-12,
+                                   atol=1e-12 * np.abs(c.apply(p)).max())  # summation order
+
+
 def test_low_rank_of_dense_keeps_diagonal():
     rng = np.random.default_rng(2)
     a = rng.normal(size=(20, 20))
