@@ -308,10 +308,12 @@ def _null_vector(lam, n, k):
 
 
 def _basis(n: int, k: float, beta: float, solid: bool):
-    """Basis solutions as (λ, p, q, scale) with the displacement scale·ρ^λ(p ln ρ + q)."""
+    """Basis solutions as (λ, p, q, ref): displacement (ρ/ref)^λ·(p ln ρ + q), with ref = β for
+    growing powers and 1 otherwise, so that each is at most about 1 on [1, β] (no overflow at
+    the grid's highest modes)."""
     if n == 0:
         lams = (1.0,) if solid else (1.0, -1.0)
-        return [(lam, np.zeros(2), np.array([1.0, 0.0]), 1.0 if lam < 0 else beta ** -lam)
+        return [(lam, np.zeros(2), np.array([1.0, 0.0]), 1.0 if lam < 0 else beta)
                 for lam in lams]
     if n == 1:
         if solid:
@@ -320,24 +322,25 @@ def _basis(n: int, k: float, beta: float, solid: bool):
         v0 = np.array([m12, -m11])
         dv0 = np.array([k + 1.0, 0.0])  # d/dλ (M12, −M11) at λ = 0, n = 1
         s = np.max(np.abs(v0))
-        return [(2.0, np.zeros(2), _null_vector(2.0, 1, k), beta ** -2.0),
+        return [(2.0, np.zeros(2), _null_vector(2.0, 1, k), beta),
                 (-2.0, np.zeros(2), _null_vector(-2.0, 1, k), 1.0),
                 (0.0, np.zeros(2), v0 / s, 1.0),
                 (0.0, v0 / s, dv0 / s, 1.0)]
     lams = (n + 1.0, n - 1.0) if solid else (n + 1.0, n - 1.0, 1.0 - n, -1.0 - n)
-    return [(lam, np.zeros(2), _null_vector(lam, n, k), 1.0 if lam < 0 else beta ** -lam)
+    return [(lam, np.zeros(2), _null_vector(lam, n, k), 1.0 if lam < 0 else beta)
             for lam in lams]
 
 
 def _fields(sol, n, k, rho):
     """(U, V, σ_rr/μ, σ_rθ/μ) of one basis solution at ρ (cos/sin factors left out)."""
-    lam, p, q, scale = sol
+    lam, p, q, ref = sol
     L = math.log(rho)
-    f = scale * rho ** (lam - 1.0)
+    g = (rho / ref) ** lam  # the displacement factor
+    f = (rho / ref) ** (lam - 1.0) / ref  # the strain factor, d/dρ of (ρ/ref)^λ over λ
     pa, pb = p
     qa, qb = q
-    u = scale * rho ** lam * (pa * L + qa)
-    v = scale * rho ** lam * (pb * L + qb)
+    u = g * (pa * L + qa)
+    v = g * (pb * L + qb)
     err = f * (lam * pa * L + lam * qa + pa)
     ett = f * ((pa + n * pb) * L + qa + n * qb)
     grt = f * ((-n * pa + (lam - 1.0) * pb) * L + (-n * qa + (lam - 1.0) * qb + pb))
@@ -349,21 +352,15 @@ def _mode_solution(n, k, beta, outer):
     condition ('rigid': U = V = 0 at ρ = β; 'free': σ_rr = σ_rθ = 0 at ρ = β; 'solid': none)."""
     solid = outer == "solid"
     basis = _basis(n, k, beta, solid)
-    rows, rhs = [], []
-    inner = [_fields(s, n, k, 1.0) for s in basis]
-    rows.append([f[2] for f in inner]); rhs.append(-1.0)
-    if n > 0:
-        rows.append([f[3] for f in inner]); rhs.append(0.0)
+    inner = np.array([_fields(s, n, k, 1.0) for s in basis]).T  # rows U, V, S_rr, S_rθ
+    conditions = [(inner[2], -1.0), (inner[3], 0.0)]
     if not solid:
-        out = [_fields(s, n, k, beta) for s in basis]
-        if outer == "rigid":
-            rows.append([f[0] for f in out]); rhs.append(0.0)
-            if n > 0:
-                rows.append([f[1] for f in out]); rhs.append(0.0)
-        else:
-            rows.append([f[2] for f in out]); rhs.append(0.0)
-            if n > 0:
-                rows.append([f[3] for f in out]); rhs.append(0.0)
+        out = np.array([_fields(s, n, k, beta) for s in basis]).T
+        pick = (0, 1) if outer == "rigid" else (2, 3)
+        conditions += [(out[pick[0]], 0.0), (out[pick[1]], 0.0)]
+    if n == 0:  # radial only: drop the shear / tangential conditions (V ≡ 0)
+        conditions = conditions[::2]
+    rows, rhs = zip(*conditions)
     c = np.linalg.solve(np.array(rows), np.array(rhs))
     return basis, c
 

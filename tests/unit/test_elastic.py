@@ -275,12 +275,13 @@ def test_thin_clamped_ring_converges_to_bonded_layer(kt):
     assert errs[0] / errs[-1] > 50  # converging at first order (two decades)
 
 
-@pytest.mark.parametrize("n", [50, 200])
+@pytest.mark.parametrize("n", [50, 200, 1024])
 def test_thick_ring_and_shaft_at_high_mode_tend_to_half_plane(n):
-    """Short waves see a half-plane: 2(1−ν²)R/(E n) in plane strain, relative error O(1/n)."""
+    """Short waves see a half-plane: 2(1−ν²)R/(E n) in plane strain, relative error O(1/n).
+    n = 1024 (a 2048-cell grid) checks the scaled basis does not overflow (3^1024)."""
     a = 0.05
     half = 2 * (1 - NU * NU) * a / (E * n)
-    for c in (ring_mode_compliance(n, a, 2 * a, E, NU, "rigid"),
+    for c in (ring_mode_compliance(n, a, 3 * a, E, NU, "rigid"),
               ring_mode_compliance(n, a, 2 * a, E, NU, "free"),
               shaft_mode_compliance(n, a, E, NU)):
         assert c == pytest.approx(half, rel=2.0 / n)
