@@ -624,8 +624,9 @@ def load_compliance(path, grid) -> Compliance:
     span = theta[-1] - theta[0]
     if span >= 2.0 * np.pi:
         raise ComplianceFileError(path, "theta", f"[{theta[0]:.6g}, {theta[-1]:.6g}] rad",
-                                  "must lie within one period: theta[-1] - theta[0] < 2*pi "
-                                  "(do not repeat the first node at +2*pi)")
+                                  "must lie within one period: theta[-1] - theta[0] < 2*pi, "
+                                  "in radians (not degrees; do not repeat the first node at "
+                                  "+2*pi)")
     n = theta.size * y.size
     if c.ndim != 2 or c.shape[0] != c.shape[1]:
         raise ComplianceFileError(path, "compliance", f"shape {c.shape}",
