@@ -30,7 +30,8 @@ import scipy.sparse
 
 __all__ = [
     "Compliance", "ComplianceFileError", "thin_liner_compliance", "constrained_modulus",
-    "ring_compliance", "ring_mode_compliance", "shaft_mode_compliance", "fourier_modes",
+    "ring_compliance", "ring_mode_compliance", "layered_ring_mode_compliance",
+    "shaft_mode_compliance", "fourier_modes",
     "load_compliance", "save_compliance", "interpolation_matrix", "compliance_for",
     "HOUSINGS", "PLANES",
 ]
@@ -365,6 +366,71 @@ def _mode_solution(n, k, beta, outer):
     return basis, c
 
 
+def _layered_bore_displacement(n, radii, mus, ks, outer):
+    """u_r(a)·μ_0/(a p) of bonded layers radii[i] ≤ r ≤ radii[i+1] (shear moduli mus, k = λ/μ):
+    unit pressure on the bore, continuity of u_r, u_θ, σ_rr, σ_rθ at every interface, the outer
+    condition at the last radius. Each layer has its own basis in s = r/radii[i]."""
+    a, mu0 = radii[0], mus[0]
+    layers = [_basis(n, k, r1 / r0, False) for k, r0, r1 in zip(ks, radii[:-1], radii[1:])]
+    sizes = [len(b) for b in layers]
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    comps = (0, 1, 2, 3) if n > 0 else (0, 2)  # U, V, S_rr, S_rθ (n = 0: U, S_rr)
+
+    def row(i, s_local, comp):  # values of component comp of layer i's basis at s, full width
+        r = np.zeros(offsets[-1])
+        vals = np.array([_fields(b, n, ks[i], s_local)[comp] for b in layers[i]])
+        if comp >= 2:  # stresses: σ/p = (μ_i/μ_0)(a/r_i)·S
+            vals = vals * (mus[i] / mu0) * (a / radii[i])
+        r[offsets[i]:offsets[i + 1]] = vals
+        return r
+
+    half = len(comps) // 2
+    displacements, tractions = comps[:half], comps[half:]
+    # bore: σ_rr = −p, σ_rθ = 0
+    rows = [row(0, 1.0, comp) for comp in tractions]
+    rhs = [-1.0 if comp == 2 else 0.0 for comp in tractions]
+    for i in range(len(layers) - 1):  # bonded interfaces: all four fields continuous
+        beta = radii[i + 1] / radii[i]
+        rows += [row(i, beta, comp) - row(i + 1, 1.0, comp) for comp in comps]
+        rhs += [0.0] * len(comps)
+    beta = radii[-1] / radii[-2]
+    rows += [row(len(layers) - 1, beta, comp)
+             for comp in (displacements if outer == "rigid" else tractions)]
+    rhs += [0.0] * half
+    c = np.linalg.solve(np.array(rows), np.array(rhs))
+    return float(row(0, 1.0, 0) @ c)
+
+
+def layered_ring_mode_compliance(n: int, radii, moduli, poissons, housing: str = "rigid",
+                                 plane: str = "strain") -> float:
+    """Outward bore displacement per unit pressure p·cos nθ of bonded concentric layers.
+
+    Layer i occupies radii[i] ≤ r ≤ radii[i+1] (radii strictly increasing, radii[0] = the bore)
+    with Young's modulus moduli[i] and Poisson ratio poissons[i]; the layers are bonded (u_r,
+    u_θ, σ_rr, σ_rθ continuous), the bore carries σ_rr = −p cos nθ, σ_rθ = 0, the outer surface is
+    clamped (``housing="rigid"``) or free (``"free"``; n = 1 then returns 0, see
+    :func:`ring_mode_compliance`). Exact 2-D elasticity (Michell per layer) [m/Pa].
+    """
+    n = _check_mode(n)
+    radii = [float(r) for r in radii]
+    moduli, poissons = list(moduli), list(poissons)
+    if len(radii) < 2 or len(moduli) != len(radii) - 1 or len(poissons) != len(moduli):
+        raise ValueError(f"layered ring: {len(radii)} radii need {len(radii) - 1} moduli and "
+                         f"Poisson ratios (got {len(moduli)}, {len(poissons)})")
+    if not (radii[0] > 0 and all(r1 > r0 for r0, r1 in zip(radii[:-1], radii[1:]))
+            and math.isfinite(radii[-1])):
+        raise ValueError(f"ring radii {radii!r}: need 0 < r0 < r1 < ... (finite)")
+    for e, nu in zip(moduli, poissons):
+        _check_material("ring layer", e, nu)
+    if housing not in HOUSINGS:
+        raise ValueError(f"housing = {housing!r}: must be one of {', '.join(map(repr, HOUSINGS))}")
+    if housing == "free" and n == 1:
+        return 0.0
+    ks = [_lame_ratio(nu, plane) for nu in poissons]
+    mus = [e / (2.0 * (1.0 + nu)) for e, nu in zip(moduli, poissons)]
+    return _layered_bore_displacement(n, radii, mus, ks, housing) * radii[0] / mus[0]
+
+
 def ring_mode_compliance(n: int, inner_radius: float, outer_radius: float, modulus: float,
                          poisson: float, housing: str = "rigid", plane: str = "strain") -> float:
     """Outward radial displacement of the bore of a ring, per unit pressure p·cos nθ on the bore.
@@ -379,16 +445,8 @@ def ring_mode_compliance(n: int, inner_radius: float, outer_radius: float, modul
     _check_material("shell", modulus, poisson)
     if not (0 < inner_radius < outer_radius and math.isfinite(outer_radius)):
         raise ValueError(f"ring radii {inner_radius!r}, {outer_radius!r}: need 0 < inner < outer")
-    if housing not in HOUSINGS:
-        raise ValueError(f"housing = {housing!r}: must be one of {', '.join(map(repr, HOUSINGS))}")
-    if housing == "free" and n == 1:
-        return 0.0
-    k = _lame_ratio(poisson, plane)
-    mu = modulus / (2.0 * (1.0 + poisson))
-    beta = outer_radius / inner_radius
-    basis, c = _mode_solution(n, k, beta, housing)
-    u = sum(ci * _fields(s, n, k, 1.0)[0] for ci, s in zip(c, basis))
-    return float(u * inner_radius / mu)
+    return layered_ring_mode_compliance(n, (inner_radius, outer_radius), (modulus,), (poisson,),
+                                        housing, plane)
 
 
 def shaft_mode_compliance(n: int, radius: float, modulus: float, poisson: float,
@@ -438,7 +496,9 @@ def fourier_modes(nc: int, max_mode: int | None = None) -> tuple[np.ndarray, np.
 def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float,
                     housing: str = "rigid", shaft_modulus: float | None = None,
                     shaft_poisson: float | None = None, max_mode: int | None = None,
-                    plane: str = "strain", split_local: bool = True) -> Compliance:
+                    plane: str = "strain", split_local: bool = True,
+                    liner_thickness: float | None = None, liner_modulus: float | None = None,
+                    liner_poisson: float | None = None) -> Compliance:
     """The shell as an elastic ring R ≤ r ≤ R + t in a rigid (clamped) or no (free) housing.
 
     Every axial row of cells deforms with the exact 2-D (plane strain per slice, or plane stress)
@@ -456,6 +516,10 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     resolves, n = nc//2) in every cell plus modes carrying c_n − c_top. The non-local part then
     decays with n and :meth:`Compliance.low_rank` truncates it efficiently. Otherwise (or with
     ``split_local=False``) ``local`` is zero and the modes carry c_n.
+
+    ``liner_thickness``, ``liner_modulus``, ``liner_poisson`` (all or none): a liner bonded in
+    the bore, R ≤ r ≤ R + t_liner, inside the shell R + t_liner ≤ r ≤ R + t_liner +
+    shell_thickness (two bonded layers, :func:`layered_ring_mode_compliance`).
     """
     if not (isinstance(shell_thickness, (int, float, np.floating))
             and math.isfinite(shell_thickness) and shell_thickness > 0):
@@ -467,10 +531,20 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
         raise ValueError("shaft_modulus and shaft_poisson must be given together")
     _lame_ratio(0.0, plane)  # checks `plane`
     nc, na, a = grid.circumferential, grid.axial, grid.radius
+    liner = (liner_thickness, liner_modulus, liner_poisson)
+    if any(v is not None for v in liner):
+        if any(v is None for v in liner):
+            raise ValueError("liner_thickness, liner_modulus and liner_poisson go together")
+        if not (math.isfinite(liner_thickness) and liner_thickness > 0):
+            raise ValueError(f"liner thickness = {liner_thickness!r}: must be a positive length")
+        radii = (a, a + liner_thickness, a + liner_thickness + shell_thickness)
+        moduli, poissons = (liner_modulus, modulus), (liner_poisson, poisson)
+    else:
+        radii, moduli, poissons = (a, a + shell_thickness), (modulus,), (poisson,)
     phi, order = fourier_modes(nc, max_mode)
     cn = {}
     for n in np.unique(order):
-        c = ring_mode_compliance(int(n), a, a + shell_thickness, modulus, poisson, housing, plane)
+        c = layered_ring_mode_compliance(int(n), radii, moduli, poissons, housing, plane)
         if shaft_modulus is not None:
             c += shaft_mode_compliance(int(n), a, shaft_modulus, shaft_poisson, plane)
         cn[int(n)] = c
@@ -491,6 +565,9 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     shaft = "" if shaft_modulus is None else (
         f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
     top = int(order.max()) if order.size else 0
+    if len(radii) == 3:
+        shaft = (f", liner t = {liner_thickness:.4g} m, E = {liner_modulus:.4g} Pa, "
+                 f"nu = {liner_poisson:.4g}") + shaft
     return Compliance(np.full(nc * na, c_local), modes, weights,
                       f"ring t = {shell_thickness:.4g} m, E = {modulus:.4g} Pa, "
                       f"nu = {poisson:.4g}, {housing} housing, plane {plane}{shaft}, "
@@ -685,7 +762,9 @@ def compliance_for(problem, grid) -> Compliance | None:
         return thin_liner_compliance(grid, e.liner_thickness, e.liner_modulus, e.liner_poisson)
     if e.model == "ring":
         c = ring_compliance(grid, e.shell_thickness, e.shell_modulus, e.shell_poisson,
-                            e.housing, e.shaft_modulus, e.shaft_poisson, e.max_mode, e.plane)
+                            e.housing, e.shaft_modulus, e.shaft_poisson, e.max_mode, e.plane,
+                            liner_thickness=e.liner_thickness, liner_modulus=e.liner_modulus,
+                            liner_poisson=e.liner_poisson)
     elif e.model == "file":
         c = load_compliance(e.file, grid)
     else:  # pragma: no cover - Elasticity checks the model

@@ -473,7 +473,8 @@ ELASTIC_MODELS = {
     "rigid": (),
     "thin_liner": ("liner_thickness", "liner_modulus", "liner_poisson"),
     "ring": ("shell_thickness", "shell_modulus", "shell_poisson", "housing", "shaft_modulus",
-             "shaft_poisson", "max_mode", "plane", "modes", "rel_tol"),
+             "shaft_poisson", "max_mode", "plane", "modes", "rel_tol", "liner_thickness",
+             "liner_modulus", "liner_poisson"),
     "file": ("file", "modes", "rel_tol"),
 }
 __all__ += ["Elasticity", "ELASTIC_MODELS"]
@@ -487,7 +488,9 @@ class Elasticity:
     ``liner_modulus`` [Pa], ``liner_poisson`` [-]), "ring" (``shell_thickness`` [m],
     ``shell_modulus`` [Pa], ``shell_poisson`` [-], ``housing`` "rigid" (default) or "free",
     optional ``shaft_modulus`` [Pa] with ``shaft_poisson`` [-], optional ``max_mode`` (highest
-    Fourier mode), ``plane`` "strain" (default) or "stress") or "file" (``file``: path of a
+    Fourier mode), ``plane`` "strain" (default) or "stress", optional liner bonded in the bore
+    inside the shell: ``liner_thickness``, ``liner_modulus``, ``liner_poisson`` together) or
+    "file" (``file``: path of a
     compliance .npz; in a problem file relative to the problem file, stored absolute). "ring" and
     "file" accept ``modes`` (most singular modes kept) and/or ``rel_tol`` (singular values below
     rel_tol times the largest dropped) for a low-rank truncation. Keys of other models must be
@@ -543,6 +546,13 @@ class Elasticity:
             if getattr(self, name) is not None:
                 _number(self, name, "a Poisson ratio", "", lo=-1.0, hi=0.5, lo_open=True,
                         hi_open=True)
+        liner = ("liner_thickness", "liner_modulus", "liner_poisson")
+        if self.model == "ring" and any(getattr(self, k) is not None for k in liner):
+            for name in liner:
+                if getattr(self, name) is None:
+                    raise ProblemError(f"{key}.{name}", None, "a liner in the ring model needs "
+                                       "liner_thickness, liner_modulus and liner_poisson "
+                                       "together", missing=True)
         if (self.shaft_modulus is None) != (self.shaft_poisson is None):
             name = "shaft_poisson" if self.shaft_poisson is None else "shaft_modulus"
             raise ProblemError(f"{key}.{name}", None, "shaft_modulus and shaft_poisson go "

@@ -32,8 +32,8 @@ from pathlib import Path
 
 from jbopt.elastic import (
     Compliance, ComplianceFileError, compliance_for, constrained_modulus, fourier_modes,
-    interpolation_matrix, load_compliance, ring_compliance, ring_mode_compliance,
-    save_compliance, shaft_mode_compliance, thin_liner_compliance,
+    interpolation_matrix, layered_ring_mode_compliance, load_compliance, ring_compliance,
+    ring_mode_compliance, save_compliance, shaft_mode_compliance, thin_liner_compliance,
 )
 from jbopt.grid import FilmGrid
 from jbopt.problem import (
@@ -120,6 +120,41 @@ def navier_bvp(n, a, b, e, nu, outer, plane="strain"):
     return sol.sol(a)[0]
 
 
+def navier_bvp_layers(n, radii, moduli, poissons, outer):
+    """u_r(a) per unit pressure of bonded layers: each layer mapped to x ∈ [0, 1], the states
+    (U, V, σ_rr, σ_rθ) of all layers solved together by solve_bvp (interfaces link x = 1 of a
+    layer to x = 0 of the next)."""
+    nl = len(moduli)
+    mus = [e / (2 * (1 + nu)) for e, nu in zip(moduli, poissons)]
+    ks = [2 * nu / (1 - 2 * nu) for nu in poissons]
+
+    def rhs(x, y):
+        out = []
+        for i in range(nl):
+            r0, r1, mu, k = radii[i], radii[i + 1], mus[i], ks[i]
+            r = r0 + x * (r1 - r0)
+            U, V, S, T = y[4 * i:4 * i + 4]
+            dU = (S / mu - k * (U + n * V) / r) / (k + 2)
+            dV = T / mu + (n * U + V) / r
+            Stt = mu * (k * dU + (k + 2) * (U + n * V) / r)
+            out += [dU, dV, -(n * T + S - Stt) / r, -(-n * Stt + 2 * T) / r]
+        return np.vstack(out) * np.repeat(np.diff(radii), 4)[:, None]
+
+    def bc(ya, yb):
+        res = [ya[2] + 1.0, ya[3]]
+        for i in range(nl - 1):
+            res += list(yb[4 * i:4 * i + 4] - ya[4 * i + 4:4 * i + 8])
+        last = yb[4 * nl - 4:]
+        res += list(last[:2] if outer == "rigid" else last[2:])
+        return np.array(res)
+
+    x = np.linspace(0, 1, 201)
+    sol = scipy.integrate.solve_bvp(rhs, bc, x, np.zeros((4 * nl, x.size)), tol=1e-10,
+                                    max_nodes=100000)
+    assert sol.success
+    return sol.sol(0.0)[0]
+
+
 def layer_compliance(k, t, e, nu):
     """Surface displacement per unit p cos kx of a plane-strain layer of thickness t bonded to a
     rigid base, frictionless load: Navier ODEs in z for u = U sin kx, w = W cos kx, y(t) = e^{At}
@@ -195,6 +230,64 @@ def test_ring_against_numerical_navier(n, housing):
     got = ring_mode_compliance(n, a, b, E, NU, housing)
     want = navier_bvp(n, a, b, E, NU, housing)
     assert got == pytest.approx(want, rel=1e-8)  # solve_bvp tol 1e-10 (7e-11 seen)
+
+
+@pytest.mark.parametrize("n, housing", [(0, "rigid"), (0, "free"), (1, "rigid"), (2, "rigid"),
+                                        (2, "free"), (6, "rigid")])
+def test_liner_in_shell_against_numerical_navier(n, housing):
+    """White metal (50 GPa) bonded in a steel shell: two layers, exact vs solve_bvp."""
+    radii, moduli, poissons = (0.05, 0.052, 0.065), (50e9, E), (0.35, NU)
+    got = layered_ring_mode_compliance(n, radii, moduli, poissons, housing)
+    if n == 0:  # radial only; solve_bvp with V ≡ 0 is singular for the free ring: Lamé layers
+        want = navier_bvp_layers(n, radii, moduli, poissons, housing) if housing == "rigid" \
+            else lame_two_layers(radii, moduli, poissons)
+    else:
+        want = navier_bvp_layers(n, radii, moduli, poissons, housing)
+    assert got == pytest.approx(want, rel=1e-8)  # solve_bvp tol 1e-10
+
+
+def lame_two_layers(radii, moduli, poissons):
+    """Free two-layer cylinder under bore pressure, plane strain: Lamé in each layer, interface
+    pressure q from u continuity (shrink-fit formula)."""
+    a, c, b = radii
+
+    def bore_free(ri, ro, p_in, p_out, e, nu):  # u at ri and ro of a Lamé cylinder
+        out = []
+        for r in (ri, ro):
+            A = (p_in * ri ** 2 - p_out * ro ** 2) / (ro ** 2 - ri ** 2)
+            B = (p_in - p_out) * ri ** 2 * ro ** 2 / (ro ** 2 - ri ** 2)
+            s_rr, s_tt = A - B / r ** 2, A + B / r ** 2
+            out.append(r * (1 + nu) / e * ((1 - nu) * s_tt - nu * s_rr))
+        return out
+
+    # u_inner_layer(c; p=1, q) = u_outer_layer(c; q, 0), linear in q
+    def gap(q):
+        return (bore_free(a, c, 1.0, q, moduli[0], poissons[0])[1]
+                - bore_free(c, b, q, 0.0, moduli[1], poissons[1])[0])
+    q = -gap(0.0) / (gap(1.0) - gap(0.0))
+    return bore_free(a, c, 1.0, q, moduli[0], poissons[0])[0]
+
+
+@pytest.mark.parametrize("n", [0, 1, 3, 30])
+@pytest.mark.parametrize("housing", ["rigid", "free"])
+def test_layers_of_one_material_are_one_ring(n, housing):
+    one = ring_mode_compliance(n, 0.05, 0.06, E, NU, housing)
+    two = layered_ring_mode_compliance(n, (0.05, 0.053, 0.06), (E, E), (NU, NU), housing)
+    three = layered_ring_mode_compliance(n, (0.05, 0.051, 0.055, 0.06), (E,) * 3, (NU,) * 3,
+                                         housing)
+    assert two == pytest.approx(one, rel=1e-11) and three == pytest.approx(one, rel=1e-11)
+
+
+def test_ring_compliance_with_liner_uses_two_layers():
+    g = make_grid(nc=16, na=2)
+    c = ring_compliance(g, 0.01, E, NU, liner_thickness=1e-3, liner_modulus=50e9,
+                        liner_poisson=0.35)
+    p = np.repeat(np.cos(3 * g.theta), 2)
+    want = layered_ring_mode_compliance(3, (0.05, 0.051, 0.061), (50e9, E), (0.35, NU))
+    np.testing.assert_allclose(c.apply(p), want * p, rtol=0, atol=1e-12 * want)
+    assert "liner" in c.description
+    with pytest.raises(ValueError, match="together"):
+        ring_compliance(g, 0.01, E, NU, liner_thickness=1e-3)
 
 
 def test_free_ring_n1_is_excluded_and_shaft_n1_is_rigid():
@@ -585,9 +678,14 @@ def test_default_is_rigid():
     assert compliance_for(p, FilmGrid.from_problem(p)) is None
 
 
-@pytest.mark.parametrize("section", [RING, LINER, {"model": "ring", "shell_thickness": "5 mm",
-                                                   "shell_modulus": "100 GPa",
-                                                   "shell_poisson": 0.34}])
+RING_LINER = {"model": "ring", "shell_thickness": "5 mm", "shell_modulus": "100 GPa",
+              "shell_poisson": 0.34, "liner_thickness": "0.5 mm", "liner_modulus": "50 GPa",
+              "liner_poisson": 0.35, "modes": 40}
+
+
+@pytest.mark.parametrize("section", [RING, LINER, RING_LINER,
+                                     {"model": "ring", "shell_thickness": "5 mm",
+                                      "shell_modulus": "100 GPa", "shell_poisson": 0.34}])
 def test_section_round_trip(section, tmp_path):
     p = problem_from_dict(with_elasticity(section))
     q = problem_from_dict(tomllib.loads(problem_to_toml(p)))
@@ -617,7 +715,8 @@ def test_section_values_si():
     ({"plane": "x"}, "elasticity.plane", ["'strain', 'stress'"]),
     ({"max_mode": -1}, "elasticity.max_mode", [">= 0"]),
     ({"rel_tol": 1.5}, "elasticity.rel_tol", ["[0, 1)"]),
-    ({"liner_thickness": "1 mm"}, "elasticity.liner_thickness", ["not used by model = 'ring'"]),
+    ({"file": "x.npz"}, "elasticity.file", ["not used by model = 'ring'"]),
+    ({"liner_thickness": "1 mm"}, "elasticity.liner_modulus", ["together"]),
     ({"shaft_poisson": None}, "elasticity.shaft_poisson", ["together"]),
     ({"shell_poisson": None}, "elasticity.shell_poisson", ["required"]),
     ({"thickness": "1 mm"}, "elasticity.thickness", ["unknown key"]),
@@ -644,6 +743,9 @@ def test_compliance_for_models(tmp_path):
     p = problem_from_dict(with_elasticity(RING))
     c = compliance_for(p, g)
     assert 0 < c.n_modes <= (2 * 8 - 1) * 4 and c.truncation_error <= 1e-3
+    p = problem_from_dict(with_elasticity(RING_LINER))
+    c = compliance_for(p, g)
+    assert c.n_modes == 40 and "liner" in c.description
     # file model, path relative to the problem file
     save_compliance(tmp_path / "comp.npz", g.theta, g.y, np.eye(g.n_cells) * 1e-14)
     text = problem_to_toml(problem_from_dict(rig_doc())) + '\n[elasticity]\nmodel = "file"\n' \
