@@ -53,7 +53,7 @@ def _frozen(a, shape=None, name="array") -> np.ndarray:
     return a
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Compliance:
     """A linear compliance operator on the film cells: ``u = local ⊙ P + modes @ (weights.T @ P)``.
 
@@ -67,7 +67,7 @@ class Compliance:
     dropped part divided by the spectral norm of the non-local part before truncation
     (σ_{r+1}/σ_1; 0 when exact).
 
-    All arrays are copied and read-only.
+    All arrays are copied and read-only. Equality is identity (arrays do not compare as one bool).
     """
 
     local: np.ndarray
@@ -97,6 +97,9 @@ class Compliance:
         object.__setattr__(self, "weights", weights)
         if self.dense is not None:
             object.__setattr__(self, "dense", _frozen(self.dense, (n, n), "dense"))
+            if modes.shape[1] or np.any(local != 0.0):
+                raise ValueError("Compliance: with `dense` (the whole operator) local must be "
+                                 "zero and modes/weights empty")
         object.__setattr__(self, "description", str(self.description))
         object.__setattr__(self, "truncation_error", float(self.truncation_error))
 

@@ -482,6 +482,9 @@ def test_compliance_frozen_and_copied():
     with pytest.raises(ValueError, match="NaN"):
         Compliance(np.array([1.0, np.nan]), np.zeros((2, 0)), np.zeros((2, 0)))
     assert "\n" not in str(c) and "4 cells" in str(c)
+    with pytest.raises(ValueError, match="dense"):
+        Compliance(np.ones(2), np.zeros((2, 0)), np.zeros((2, 0)), dense=np.eye(2))
+    assert c == c and c != Compliance(c.local, c.modes, c.weights, "x")  # identity
 
 
 def test_apply_matches_matrix_and_low_rank_reports_error():
