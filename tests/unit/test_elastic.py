@@ -6,7 +6,9 @@ Independent references used here (none of them shares code with jbopt.elastic):
   displacements, a 4x4 system solved here, for n ≥ 2 (the module works with displacement
   potentials);
 * a numerical two-point boundary-value solution (scipy solve_bvp) of Navier's equations in polar
-  form, for the n = 1 mode of the clamped ring (the module's logarithmic solution);
+  form, for the n = 1 mode of the clamped ring (the module's logarithmic solution) and for bonded
+  layers (stacked states), and the two-layer Lamé (shrink-fit) formula;
+* thin-ring theory for two diametral forces (Timoshenko, Roark) through the grid assembly;
 * thin-ring (curved-beam) theory for a free thin ring, n ≥ 2;
 * the elastic layer bonded to a rigid base under p cos kx (Cartesian, matrix exponential of the
   Navier ODEs) and the half-plane 2(1−ν²)/(E k), for thin and thick rings at high n;
@@ -17,6 +19,7 @@ from __future__ import annotations
 import copy
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,8 +30,6 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
-
-from pathlib import Path
 
 from jbopt.elastic import (
     Compliance, ComplianceFileError, compliance_for, constrained_modulus, fourier_modes,
