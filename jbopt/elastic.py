@@ -755,8 +755,10 @@ def load_compliance(path, grid) -> Compliance:
 def compliance_for(problem, grid) -> Compliance | None:
     """The compliance of ``problem.elasticity`` on ``grid`` (None for the rigid model).
 
-    ring and file models are truncated by :meth:`Compliance.low_rank` when the section gives
-    ``modes`` (max number kept) or ``rel_tol``.
+    The result is always in the local + modes form the DAE takes (never ``dense``): ring and file
+    models are truncated by :meth:`Compliance.low_rank` when the section gives ``modes`` (max
+    number kept) and/or ``rel_tol``; a file without either is converted exactly (its diagonal as
+    ``local``, every non-zero singular value of the rest as a mode).
     """
     e = getattr(problem, "elasticity", None)
     if e is None or e.model == "rigid":
@@ -774,4 +776,6 @@ def compliance_for(problem, grid) -> Compliance | None:
         raise ValueError(f"elasticity.model = {e.model!r}")
     if e.modes is not None or e.rel_tol is not None:
         c = c.low_rank(e.rel_tol, e.modes)
+    elif c.dense is not None:
+        c = c.low_rank(0.0)
     return c

@@ -759,6 +759,17 @@ def test_compliance_for_models(tmp_path):
     assert p.elasticity.file == str(tmp_path / "comp.npz")
     c = compliance_for(p, g)
     np.testing.assert_allclose(c.local, 1e-14)
-    assert c.n_modes == 0  # the identity has no non-local part
+    assert c.n_modes == 0 and c.dense is None  # the identity has no non-local part
+    # without modes/rel_tol the file is converted exactly to the DAE's local + modes form
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(g.n_cells, g.n_cells))
+    save_compliance(tmp_path / "comp.npz", g.theta, g.y, (a @ a.T + g.n_cells * np.eye(
+        g.n_cells)) * 1e-16)
+    (tmp_path / "p.toml").write_text(text.replace("modes = 3\n", ""))
+    p = load_problem(tmp_path / "p.toml")
+    c = compliance_for(p, g)
+    full = load_compliance(tmp_path / "comp.npz", g).matrix()
+    assert c.dense is None and c.n_modes == g.n_cells
+    np.testing.assert_allclose(c.matrix(), full, rtol=0, atol=1e-12 * np.abs(full).max())
     with pytest.raises(ProblemError, match="elasticity.modes"):
         problem_from_dict(with_elasticity({"model": "file", "file": "x.npz", "modes": 1.5}))
