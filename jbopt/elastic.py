@@ -593,9 +593,17 @@ FILE_ARRAYS = ("theta", "y", "compliance")
 
 
 def save_compliance(path, theta, y, compliance) -> None:
-    """Write a compliance file (see :func:`load_compliance` and docs/elastic.md)."""
-    np.savez(path, theta=np.asarray(theta, float), y=np.asarray(y, float),
-             compliance=np.asarray(compliance, float))
+    """Write a compliance file (see :func:`load_compliance` and docs/elastic.md): ``theta``
+    (nθ,) rad, ``y`` (ny,) m from mid-width, ``compliance`` (nθ·ny, nθ·ny) m/Pa, node order
+    k = i·ny + j. The shapes are checked here; everything else when the file is read."""
+    theta, y, c = (np.asarray(a, float) for a in (theta, y, compliance))
+    if theta.ndim != 1 or y.ndim != 1:
+        raise ValueError(f"save_compliance: theta {theta.shape} and y {y.shape} must be 1-D")
+    n = theta.size * y.size
+    if c.shape != (n, n):
+        raise ValueError(f"save_compliance: compliance of shape {c.shape}, expected ({n}, {n}) "
+                         f"= (len(theta)*len(y))^2")
+    np.savez(path, theta=theta, y=y, compliance=c)
 
 
 def _periodic_weights(src, dst):

@@ -570,6 +570,14 @@ def test_file_round_trip_same_grid_is_exact(tmp_path):
     np.testing.assert_array_equal(c.apply(p), m @ p)
 
 
+def test_save_compliance_checks_shapes(tmp_path):
+    g = make_grid(nc=16, na=4)
+    with pytest.raises(ValueError, match=r"\(63, 63\), expected \(64, 64\)"):
+        save_compliance(tmp_path / "x.npz", g.theta, g.y, np.eye(63))
+    with pytest.raises(ValueError, match="1-D"):
+        save_compliance(tmp_path / "x.npz", g.theta[:, None], g.y, np.eye(64))
+
+
 def test_file_interpolated_ring_matches_ring_on_coarse_grid(tmp_path):
     """A ring compliance written on a fine grid, read on a coarse one: smooth loads agree."""
     fine, coarse = make_grid(nc=64, na=8), make_grid(nc=32, na=4)
