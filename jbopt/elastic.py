@@ -628,13 +628,14 @@ def _periodic_weights(src, dst):
 
 
 def _linear_weights(src, dst):
-    """(n_dst, n_src) linear interpolation, constant beyond the end nodes."""
+    """(n_dst, n_src) linear interpolation, extrapolated linearly beyond the end nodes (which
+    :func:`load_compliance` limits to half an end spacing: second order up to the edges)."""
     n = src.size
     w = np.zeros((dst.size, n))
     if n == 1:
         w[:, 0] = 1.0
         return w
-    d = np.clip(dst, src[0], src[-1])
+    d = np.asarray(dst, float)
     idx = np.clip(np.searchsorted(src, d, side="right") - 1, 0, n - 2)
     t = (d - src[idx]) / (src[idx + 1] - src[idx])
     rows = np.arange(dst.size)
@@ -646,7 +647,8 @@ def _linear_weights(src, dst):
 def interpolation_matrix(src_theta, src_y, dst_theta, dst_y) -> np.ndarray:
     """(n_dst, n_src) matrix interpolating a node field (flat order θ slow, y fast) from the
     (src_theta × src_y) nodes to the (dst_theta × dst_y) nodes: periodic-linear in θ, linear in y
-    (constant beyond the outermost y nodes). Exact (the identity) on identical node sets."""
+    (extrapolated linearly beyond the outermost y nodes). Exact (the identity) on identical node
+    sets and for fields linear in y (and in θ between nodes)."""
     st, sy, dt, dy = (np.asarray(a, float) for a in (src_theta, src_y, dst_theta, dst_y))
     wt = _periodic_weights(st, dt)
     wy = _linear_weights(sy, dy)

@@ -579,17 +579,24 @@ def test_save_compliance_checks_shapes(tmp_path):
 
 
 def test_file_interpolated_ring_matches_ring_on_coarse_grid(tmp_path):
-    """A ring compliance written on a fine grid, read on a coarse one: smooth loads agree."""
-    fine, coarse = make_grid(nc=64, na=8), make_grid(nc=32, na=4)
-    path = tmp_path / "fine.npz"
-    save_compliance(path, fine.theta, fine.y, ring_compliance(fine, 0.01, E, NU).matrix())
-    c = load_compliance(path, coarse)
-    ref = ring_compliance(coarse, 0.01, E, NU)
-    p = np.outer(1 + 0.5 * np.cos(coarse.theta) + 0.2 * np.sin(2 * coarse.theta),
-                 1 - (coarse.y / coarse.width) ** 2).ravel() * 1e7
-    u, u_ref = c.apply(p), ref.apply(p)
-    # linear interpolation of a smooth field: error O(Δ²) with the coarse spacing, ~1 %
-    assert np.max(np.abs(u - u_ref)) < 0.02 * np.max(np.abs(u_ref))
+    """A ring compliance written on a fine grid, read on a grid half as fine: smooth loads agree
+    with the ring model built on that grid, and the mapping error falls as Δ² on refinement."""
+    errors = []
+    for (nc, na) in ((32, 4), (64, 8)):
+        fine, coarse = make_grid(nc=2 * nc, na=2 * na), make_grid(nc=nc, na=na)
+        path = tmp_path / f"fine{nc}.npz"
+        save_compliance(path, fine.theta, fine.y, ring_compliance(fine, 0.01, E, NU).matrix())
+        c = load_compliance(path, coarse)
+        assert "interpolated from" in c.description
+        ref = ring_compliance(coarse, 0.01, E, NU)
+        p = np.outer(1 + 0.5 * np.cos(coarse.theta) + 0.2 * np.sin(2 * coarse.theta),
+                     1 - (coarse.y / coarse.width) ** 2).ravel() * 1e7
+        u, u_ref = c.apply(p), ref.apply(p)
+        errors.append(np.max(np.abs(u - u_ref)) / np.max(np.abs(u_ref)))
+    # no axial coupling: u follows the y-interpolated pressure, error Δy²/8·|p''|/p = 1.6 % on
+    # 4 cells (1.9 % seen), then second order (0.48 % seen on 8 cells)
+    assert errors[0] < 0.025
+    assert errors[0] / errors[1] > 3.0
 
 
 def test_interpolation_identity_and_linear_fields():
