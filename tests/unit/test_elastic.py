@@ -614,6 +614,12 @@ def test_interpolation_identity_and_linear_fields():
     want = f(cell_th[:, None], g.y[None, :]).ravel()
     inside = np.repeat(cell_th < th_f[-1], g.axial)  # away from the periodic wrap
     np.testing.assert_allclose((q @ node)[inside], want[inside], atol=1e-12)  # linear: exact
+    # y nodes at the centres of 3 coarser cells: the film's outer cells lie beyond them and are
+    # extrapolated, still exactly for a linear field
+    y_c = -0.5 * g.width + (np.arange(3) + 0.5) * g.width / 3
+    q = interpolation_matrix(g.theta, y_c, g.theta, g.y)
+    node = f(g.theta[:, None], y_c[None, :]).ravel()
+    np.testing.assert_allclose(q @ node, f(g.theta[:, None], g.y[None, :]).ravel(), atol=1e-12)
 
 
 def good_arrays(g):
