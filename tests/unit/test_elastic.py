@@ -355,6 +355,17 @@ def test_thin_clamped_ring_converges_to_constrained_column(n):
     assert errs[-1] < 1e-3
 
 
+def test_thin_clamped_ring_operator_is_the_thin_liner_operator():
+    """On the grid (all modes to Nc/2 = 32, n·t/R ≤ 0.032): the ring operator of a thin shell in
+    a rigid housing is the thin liner's diagonal t/E_c, to O(t/R) and O((n t/R)²)."""
+    g = make_grid(nc=64, na=2)
+    t = 1e-3 * g.radius
+    ring = ring_compliance(g, t, 70e9, 0.33).matrix()
+    liner = thin_liner_compliance(g, t, 70e9, 0.33).matrix()
+    err = np.linalg.norm(ring - liner, 2) / np.linalg.norm(liner, 2)
+    assert err < 1e-3  # t/R = 1e-3 plus (n t/R)² ≤ 1e-3 (1.5e-4 seen)
+
+
 @pytest.mark.parametrize("kt", [0.3, 1.0, 3.0])
 def test_thin_clamped_ring_converges_to_bonded_layer(kt):
     """At fixed k·t = n t/R, R → ∞: the flat layer on a rigid base (Cartesian solution)."""
