@@ -4,6 +4,9 @@ Not a test: prints a table. Run from the repository root:
 
     python benchmarks/bench_cycle.py                 # grids 32x8, 64x16, 128x32
     python benchmarks/bench_cycle.py --grids 32x8 64x16 --repeat 3
+    python benchmarks/bench_cycle.py --problems problems/testrig.toml problems/testrig_elastic.toml
+
+One table row per problem and grid (rigid and elastic test rig side by side).
 
 Times are wall-clock seconds on this machine (the smallest of --repeat runs); "build" is the
 CasADi model construction, "cycle" includes the rest equilibrium, the IDAS integrator setup and
@@ -52,24 +55,29 @@ def bench(problem, grid, repeat):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--problem", default=str(ROOT / "problems" / "testrig.toml"))
+    ap.add_argument("--problems", nargs="+", default=[str(ROOT / "problems" / "testrig.toml")])
     ap.add_argument("--grids", nargs="+", default=["32x8", "64x16", "128x32"])
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args(argv)
-    problem = load_problem(args.problem)
-    print(f"problem {problem.name}: rtol {problem.solver.rtol:g}, atol {problem.solver.atol:g}, "
-          f"linear solver {problem.solver.linear_solver}")
-    head = (f"{'grid':>8} {'cells':>6} {'build s':>8} {'cycle s':>8} {'build+cycle':>11} "
+    problems = [load_problem(p) for p in args.problems]
+    for problem in problems:
+        print(f"problem {problem.name}: rtol {problem.solver.rtol:g}, atol {problem.solver.atol:g}, "
+              f"linear solver {problem.solver.linear_solver}, elasticity "
+              f"{problem.elasticity.model}")
+    head = (f"{'problem':>16} {'grid':>8} {'cells':>6} {'build s':>8} {'cycle s':>8} "
+            f"{'build+cycle':>11} "
             f"{'IDAS steps':>10} {'Jacobians':>9} {'steady s':>8} {'Newton it':>9} "
             f"{'wear m^3':>10} {'lift-off rpm':>12} {'eps(top)':>8}")
     print(head)
     print("-" * len(head))
     for text in args.grids:
-        grid = parse_grid(text)
-        r = bench(problem, grid, args.repeat)
-        print(f"{text:>8} {r['cells']:>6} {r['build']:>8.3f} {r['cycle']:>8.2f} {r['total']:>11.2f} "
-              f"{r['steps']:>10d} {r['jacs']:>9d} {r['steady']:>8.3f} {r['newton']:>9d} "
-              f"{r['wear']:>10.4g} {r['lift']:>12.1f} {r['eps']:>8.4f}", flush=True)
+        for problem in problems:
+            grid = parse_grid(text)
+            r = bench(problem, grid, args.repeat)
+            print(f"{problem.name:>16} {text:>8} {r['cells']:>6} {r['build']:>8.3f} "
+                  f"{r['cycle']:>8.2f} {r['total']:>11.2f} {r['steps']:>10d} {r['jacs']:>9d} "
+                  f"{r['steady']:>8.3f} {r['newton']:>9d} {r['wear']:>10.4g} "
+                  f"{r['lift']:>12.1f} {r['eps']:>8.4f}", flush=True)
 
 
 if __name__ == "__main__":
