@@ -57,8 +57,12 @@ def _frozen(a, shape=None, name="array") -> np.ndarray:
 class Compliance:
     """A linear compliance operator on the film cells: ``u = local ⊙ P + modes @ (weights.T @ P)``.
 
-    ``local`` (n,) [m/Pa]: diagonal (local, elastic-foundation) part. ``modes`` (n, m) [m/Pa] and
-    ``weights`` (n, m) [-]: the non-local part as a sum of m rank-one terms (m may be 0).
+    ``local`` (n,) [m/Pa]: diagonal (local, elastic-foundation) part. ``modes`` (n, m) [-] and
+    ``weights`` (n, m) [m/Pa]: the non-local part as a sum of m rank-one terms (m may be 0). The
+    jbopt models and :meth:`low_rank` make ``modes`` unit displacement shapes (orthonormal
+    columns) and put the compliance into ``weights``, so that a = weights.T @ P are the modal
+    displacement amplitudes [m] (of the order of the deformation, a good scale for DAE states)
+    and u = local ⊙ P + modes @ a.
     ``description``: one line saying where the operator comes from. ``dense`` (n, n) [m/Pa] or
     None: when the operator is given as a full matrix (a user file), ``dense`` *is* the operator
     (:meth:`apply` and :meth:`matrix` use it) and ``local``/``modes``/``weights`` are empty (zeros,
@@ -175,12 +179,13 @@ class Compliance:
             local = self.local
             if self.n_modes == 0:
                 return self
-            diag = self._orthonormal_diagonal()
-            if diag is not None:  # modes = weights·diag(c), weights orthonormal: σ = |c|
+            found = self._orthonormal_diagonal()
+            if found is not None:  # N = Φ diag(c) Φᵀ, Φ orthonormal: σ = |c|
+                phi, diag = found
                 order = np.argsort(-np.abs(diag), kind="stable")
                 s = np.abs(diag[order])
-                v = self.weights[:, order]
-                u = v * np.sign(diag[order])
+                u = phi[:, order]
+                v = u * np.sign(diag[order])
             else:
                 q1, r1 = np.linalg.qr(self.modes)
                 q2, r2 = np.linalg.qr(self.weights)
@@ -195,14 +200,23 @@ class Compliance:
         if max_modes is not None:
             keep = min(keep, int(max_modes))
         err = float(s[keep] / s[0]) if keep < s.size and s[0] > 0.0 else 0.0
-        return Compliance(local, u[:, :keep] * s[:keep], v[:, :keep],
+        return Compliance(local, u[:, :keep], v[:, :keep] * s[:keep],
                           f"{self.description} [rank {keep}, dropped/full = {err:.3g}]",
                           truncation_error=err)
 
-    def _orthonormal_diagonal(self) -> np.ndarray | None:
-        """c when modes = weights·diag(c) with orthonormal, sparse weight columns (the Fourier
-        form of :func:`ring_compliance`), else None. Checked, so any operator may pass here."""
-        w, m = self.weights, self.modes
+    def _orthonormal_diagonal(self):
+        """(Φ, c) when the non-local part is Φ diag(c) Φᵀ with orthonormal, sparse columns Φ
+        (the Fourier form of :func:`ring_compliance`: modes = Φ, weights = Φ·diag(c), or the
+        other way round), else None. Checked, so any operator may pass here."""
+        for m, w in ((self.weights, self.modes), (self.modes, self.weights)):
+            c = self._diagonal_of(m, w)
+            if c is not None:
+                return w, c
+        return None
+
+    @staticmethod
+    def _diagonal_of(m, w):
+        """c if m = w·diag(c) with w orthonormal and sparse, else None."""
         if np.count_nonzero(w) > 0.25 * w.size:
             return None
         norms = np.einsum("ij,ij->j", w, w)
@@ -507,9 +521,9 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     Every axial row of cells deforms with the exact 2-D (plane strain per slice, or plane stress)
     Fourier compliance c_n of its own circumferential pressure: with the orthonormal discrete
     Fourier vectors φ of :func:`fourier_modes`, u_row = Σ φ c_n φᵀ P_row. Modes n = 0 …
-    ``max_mode`` (default nc//2, all the grid resolves). ``modes`` = φ·c_n, ``weights`` = φ, one
-    pair per (n, cos/sin, axial row), so a load cos nθ on the cell centres gives exactly
-    c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same plane assumption) adds its
+    ``max_mode`` (default nc//2, all the grid resolves). ``modes`` = φ (unit shapes),
+    ``weights`` = φ·c_n [m/Pa], one pair per (n, cos/sin, axial row), so a load cos nθ on the cell
+    centres gives exactly c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same plane assumption) adds its
     inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid translation). A free ring has no
     n = 1 term (its net force is reacted by the support).
 
@@ -564,7 +578,7 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     for j in range(na):
         weights[:, j, :, j] = phi
     weights = weights.reshape(nc * na, m1 * na)
-    modes = weights * np.repeat(c_col, na)[None, :]
+    modes, weights = weights, weights * np.repeat(c_col, na)[None, :]
     shaft = "" if shaft_modulus is None else (
         f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
     top = int(order.max()) if order.size else 0
