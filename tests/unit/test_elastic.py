@@ -545,6 +545,21 @@ def test_apply_symbolic_matches_numeric():
                                    atol=1e-12 * np.abs(c.apply(p)).max())  # summation order
 
 
+@pytest.mark.parametrize("kind", ["ring", "dense"])
+def test_modes_are_unit_shapes_and_amplitudes_metres(kind):
+    """modes: orthonormal dimensionless shapes; weights.T @ P: displacement amplitudes [m]."""
+    g = make_grid(nc=16, na=2)
+    c = ring_compliance(g, 0.01, E, NU)
+    if kind == "dense":
+        c = Compliance(np.zeros(g.n_cells), np.zeros((g.n_cells, 0)), np.zeros((g.n_cells, 0)),
+                       dense=c.matrix())
+    for op in [c.low_rank(1e-3)] + ([c] if c.dense is None else []):
+        np.testing.assert_allclose(op.modes.T @ op.modes, np.eye(op.n_modes), atol=1e-12)
+        p = np.full(g.n_cells, 1e7)
+        amp = op.weights.T @ p
+        assert np.max(np.abs(amp)) < 10 * np.max(np.abs(op.apply(p)))  # same scale as u
+
+
 def test_low_rank_of_dense_keeps_diagonal():
     rng = np.random.default_rng(2)
     a = rng.normal(size=(20, 20))
