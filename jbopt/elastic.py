@@ -527,12 +527,14 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid translation). A free ring has no
     n = 1 term (its net force is reacted by the support).
 
-    ``split_local`` (default): when all the grid's modes are kept (``max_mode`` None or
-    ≥ nc//2) the Fourier vectors of a row are a complete orthonormal basis, Σ φφᵀ = I, so the
-    operator is written exactly as ``local`` = c_top (the compliance of the shortest wave the grid
-    resolves, n = nc//2) in every cell plus modes carrying c_n − c_top. The non-local part then
-    decays with n and :meth:`Compliance.low_rank` truncates it efficiently. Otherwise (or with
-    ``split_local=False``) ``local`` is zero and the modes carry c_n.
+    ``split_local`` (default): the Fourier vectors of a row are a complete orthonormal basis,
+    Σ φφᵀ = I, so the operator is written as ``local`` = c_loc in every cell plus modes carrying
+    c_n − c_loc for n ≤ ``max_mode``. Without a cap c_loc = c_top (the compliance of the shortest
+    wave the grid resolves, n = nc//2) and the operator is exact; with a cap the modes above it
+    act through c_loc = the midrange of their c_n, the best constant in the spectral norm (short
+    waves still deform the surface, nearly locally). ``split_local=False``: ``local`` is zero and
+    the modes above the cap are dropped. ``truncation_error`` = ‖C_exact − C‖₂/‖C_exact‖₂
+    = max over the modes above the cap of |c_n − c_loc| (or |c_n|) / max |c_n| (0 when exact).
 
     ``liner_thickness``, ``liner_modulus``, ``liner_poisson`` (all or none): a liner bonded in
     the bore, R ≤ r ≤ R + t_liner, inside the shell R + t_liner ≤ r ≤ R + t_liner +
@@ -558,20 +560,31 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
         moduli, poissons = (liner_modulus, modulus), (liner_poisson, poisson)
     else:
         radii, moduli, poissons = (a, a + shell_thickness), (modulus,), (poisson,)
-    phi, order = fourier_modes(nc, max_mode)
+    phi, order = fourier_modes(nc)  # the complete basis; max_mode selects from it
     cn = {}
     for n in np.unique(order):
         c = layered_ring_mode_compliance(int(n), radii, moduli, poissons, housing, plane)
         if shaft_modulus is not None:
             c += shaft_mode_compliance(int(n), a, shaft_modulus, shaft_poisson, plane)
         cn[int(n)] = c
-    c_col = np.array([cn[int(n)] for n in order])
+    c_all = np.array([cn[int(n)] for n in order])
+    cap = nc // 2 if max_mode is None else int(max_mode)
+    kept = (order <= cap) | (c_all == 0.0)  # a zero mode (free ring, n = 1) stays exactly zero
+    dropped = c_all[~kept]
+    scale = float(np.max(np.abs(c_all))) if c_all.size else 0.0
     c_local = 0.0
-    if split_local and phi.shape[1] == nc:  # complete basis: Σ φ φᵀ = I
-        c_local = cn[nc // 2]
-        c_col = c_col - c_local
+    if split_local:
+        # the modes above the cap act through the best constant in the spectral norm, the
+        # midrange of their c_n (exact when nothing is dropped: c_top)
+        c_local = (0.5 * (dropped.max() + dropped.min()) if dropped.size else cn[nc // 2])
+        err = float(np.max(np.abs(dropped - c_local))) if dropped.size else 0.0
+    else:
+        err = float(np.max(np.abs(dropped))) if dropped.size else 0.0
+    c_col = c_all[kept] - c_local
+    phi = phi[:, kept]
     keep = c_col != 0.0
     phi, c_col = phi[:, keep], c_col[keep]
+    top = min(cap, nc // 2)
     m1 = phi.shape[1]
     # column (mode l, axial row j) holds phi[:, l] on the cells i·na + j
     weights = np.zeros((nc, na, m1, na))
@@ -581,14 +594,16 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     modes, weights = weights, weights * np.repeat(c_col, na)[None, :]
     shaft = "" if shaft_modulus is None else (
         f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
-    top = int(order.max()) if order.size else 0
     if len(radii) == 3:
         shaft = (f", liner t = {liner_thickness:.4g} m, E = {liner_modulus:.4g} Pa, "
                  f"nu = {liner_poisson:.4g}") + shaft
+    rel = err / scale if scale > 0.0 else 0.0
+    cut = f", modes above n = {top} {'local' if split_local else 'dropped'} (error {rel:.3g})" \
+        if dropped.size else ""
     return Compliance(np.full(nc * na, c_local), modes, weights,
                       f"ring t = {shell_thickness:.4g} m, E = {modulus:.4g} Pa, "
                       f"nu = {poisson:.4g}, {housing} housing, plane {plane}{shaft}, "
-                      f"n <= {top}")
+                      f"n <= {top}{cut}", truncation_error=rel)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -463,16 +463,37 @@ def test_split_local_is_the_same_operator(housing):
     assert a.local[0] == ring_mode_compliance(10, g.radius, g.radius + 0.01, E, NU, housing)
     # Σ φφᵀ = I to rounding of the orthonormal basis
     np.testing.assert_allclose(a.matrix(), b.matrix(), rtol=0, atol=1e-13 * b.matrix().max())
-    capped = ring_compliance(g, 0.01, E, NU, housing, max_mode=9)  # incomplete: no split
-    assert np.all(capped.local == 0.0)
+    assert a.truncation_error == 0.0 and b.truncation_error == 0.0
 
 
-def test_ring_max_mode_caps_the_modes():
+@pytest.mark.parametrize("housing", ["rigid", "free"])
+def test_ring_max_mode_caps_the_modes(housing):
     g = make_grid(nc=32, na=2)
-    c = ring_compliance(g, 0.01, E, NU, max_mode=4)
-    assert c.n_modes == 9 * 2
-    u = c.apply(np.repeat(np.cos(6 * g.theta), 2))
-    assert np.abs(u).max() < 1e-25  # mode 6 beyond the cap: no response
+    a, t = g.radius, 0.01
+    exact = ring_compliance(g, t, E, NU, housing).matrix()
+    cn = [ring_mode_compliance(n, a, a + t, E, NU, housing) for n in range(17)]
+    # split (default): modes above the cap act through the midrange of their c_n
+    c = ring_compliance(g, t, E, NU, housing, max_mode=4)
+    assert c.n_modes == 9 * 2  # n = 0..4, cos and sin (free: n = 1 kept as -c_loc)
+    c_loc = 0.5 * (max(cn[5:]) + min(cn[5:]))
+    np.testing.assert_allclose(c.local, c_loc, rtol=1e-14)
+    for n in (0, 2, 4):  # kept modes exact
+        load = np.repeat(np.cos(n * g.theta), 2)
+        np.testing.assert_allclose(c.apply(load), cn[n] * load, atol=1e-12 * max(cn))
+    load = np.repeat(np.cos(6 * g.theta), 2)
+    np.testing.assert_allclose(c.apply(load), c_loc * load, atol=1e-12 * max(cn))
+    if housing == "free":  # the excluded n = 1 stays excluded
+        assert np.abs(c.apply(np.repeat(np.cos(g.theta), 2))).max() < 1e-12 * max(cn)
+    # truncation_error is the spectral-norm error of the whole operator
+    drop = np.linalg.norm(exact - c.matrix(), 2) / np.linalg.norm(exact, 2)
+    assert c.truncation_error == pytest.approx(drop, rel=1e-8)
+    # without split the modes above the cap give no response
+    d = ring_compliance(g, t, E, NU, housing, max_mode=4, split_local=False)
+    assert np.all(d.local == 0.0)
+    assert np.abs(d.apply(load)).max() < 1e-12 * max(cn)
+    drop = np.linalg.norm(exact - d.matrix(), 2) / np.linalg.norm(exact, 2)
+    assert d.truncation_error == pytest.approx(drop, rel=1e-8) and d.truncation_error > \
+        c.truncation_error
 
 
 # ----------------------------------------------------------------------------------------------
