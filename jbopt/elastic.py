@@ -10,10 +10,10 @@ Three models build such an operator (docs/elastic.md gives the formulas and assu
 
 * :func:`thin_liner_compliance` — a thin liner bonded to a rigid backing (elastic foundation,
   constrained column): u = t·P/E_c, E_c = E(1−ν)/((1+ν)(1−2ν)); purely local.
-* :func:`ring_compliance` — the shell as a thick elastic ring R ≤ r ≤ R + t in a rigid housing
-  (outer surface clamped) or free, exact 2-D elasticity per Fourier mode (Michell 1899), plane
-  strain (or plane stress) per axial slice, optionally plus the shaft as a solid elastic cylinder;
-  modes = the discrete cos nθ / sin nθ of every axial row.
+* :func:`ring_compliance` — the shell as a thick elastic ring R ≤ r ≤ R + t (optionally with a
+  bonded liner) in a rigid housing (outer surface clamped) or free, exact 2-D elasticity per
+  Fourier mode (Michell 1899), plane strain (or plane stress) per axial slice, optionally plus the
+  shaft as a solid elastic cylinder; modes = the discrete cos nθ / sin nθ of every axial row.
 * :func:`load_compliance` — a compliance matrix supplied by the user in an ``.npz`` file (written
   by :func:`save_compliance`), checked, and interpolated to the film grid when the grids differ.
 
@@ -503,10 +503,12 @@ def fourier_modes(nc: int, max_mode: int | None = None) -> tuple[np.ndarray, np.
     for n in range(1, top + 1):
         if 2 * n == nc:
             s = np.sin(n * theta)
-            cols.append(s / np.linalg.norm(s)); order.append(n)
+            cols.append(s / np.linalg.norm(s))
+            order.append(n)
         else:
             for f in (np.cos(n * theta), np.sin(n * theta)):
-                cols.append(f * math.sqrt(2.0 / nc)); order.append(n)
+                cols.append(f * math.sqrt(2.0 / nc))
+                order.append(n)
     return np.column_stack(cols), np.array(order)
 
 
@@ -523,9 +525,9 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     Fourier vectors φ of :func:`fourier_modes`, u_row = Σ φ c_n φᵀ P_row. Modes n = 0 …
     ``max_mode`` (default nc//2, all the grid resolves). ``modes`` = φ (unit shapes),
     ``weights`` = φ·c_n [m/Pa], one pair per (n, cos/sin, axial row), so a load cos nθ on the cell
-    centres gives exactly c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same plane assumption) adds its
-    inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid translation). A free ring has no
-    n = 1 term (its net force is reacted by the support).
+    centres gives exactly c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same
+    plane assumption) adds its inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid
+    translation). A free ring has no n = 1 term (its net force is reacted by the support).
 
     ``split_local`` (default): the Fourier vectors of a row are a complete orthonormal basis,
     Σ φφᵀ = I, so the operator is written as ``local`` = c_loc in every cell plus modes carrying
