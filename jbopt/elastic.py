@@ -10,10 +10,10 @@ Three models build such an operator (docs/elastic.md gives the formulas and assu
 
 * :func:`thin_liner_compliance` — a thin liner bonded to a rigid backing (elastic foundation,
   constrained column): u = t·P/E_c, E_c = E(1−ν)/((1+ν)(1−2ν)); purely local.
-* :func:`ring_compliance` — the shell as a thick elastic ring R ≤ r ≤ R + t in a rigid housing
-  (outer surface clamped) or free, exact 2-D elasticity per Fourier mode (Michell 1899), plane
-  strain (or plane stress) per axial slice, optionally plus the shaft as a solid elastic cylinder;
-  modes = the discrete cos nθ / sin nθ of every axial row.
+* :func:`ring_compliance` — the shell as a thick elastic ring R ≤ r ≤ R + t (optionally with a
+  bonded liner) in a rigid housing (outer surface clamped) or free, exact 2-D elasticity per
+  Fourier mode (Michell 1899), plane strain (or plane stress) per axial slice, optionally plus the
+  shaft as a solid elastic cylinder; modes = the discrete cos nθ / sin nθ of every axial row.
 * :func:`load_compliance` — a compliance matrix supplied by the user in an ``.npz`` file (written
   by :func:`save_compliance`), checked, and interpolated to the film grid when the grids differ.
 
@@ -57,8 +57,12 @@ def _frozen(a, shape=None, name="array") -> np.ndarray:
 class Compliance:
     """A linear compliance operator on the film cells: ``u = local ⊙ P + modes @ (weights.T @ P)``.
 
-    ``local`` (n,) [m/Pa]: diagonal (local, elastic-foundation) part. ``modes`` (n, m) [m/Pa] and
-    ``weights`` (n, m) [-]: the non-local part as a sum of m rank-one terms (m may be 0).
+    ``local`` (n,) [m/Pa]: diagonal (local, elastic-foundation) part. ``modes`` (n, m) [-] and
+    ``weights`` (n, m) [m/Pa]: the non-local part as a sum of m rank-one terms (m may be 0). The
+    jbopt models and :meth:`low_rank` make ``modes`` unit displacement shapes (orthonormal
+    columns) and put the compliance into ``weights``, so that a = weights.T @ P are the modal
+    displacement amplitudes [m] (of the order of the deformation, a good scale for DAE states)
+    and u = local ⊙ P + modes @ a.
     ``description``: one line saying where the operator comes from. ``dense`` (n, n) [m/Pa] or
     None: when the operator is given as a full matrix (a user file), ``dense`` *is* the operator
     (:meth:`apply` and :meth:`matrix` use it) and ``local``/``modes``/``weights`` are empty (zeros,
@@ -175,12 +179,13 @@ class Compliance:
             local = self.local
             if self.n_modes == 0:
                 return self
-            diag = self._orthonormal_diagonal()
-            if diag is not None:  # modes = weights·diag(c), weights orthonormal: σ = |c|
+            found = self._orthonormal_diagonal()
+            if found is not None:  # N = Φ diag(c) Φᵀ, Φ orthonormal: σ = |c|
+                phi, diag = found
                 order = np.argsort(-np.abs(diag), kind="stable")
                 s = np.abs(diag[order])
-                v = self.weights[:, order]
-                u = v * np.sign(diag[order])
+                u = phi[:, order]
+                v = u * np.sign(diag[order])
             else:
                 q1, r1 = np.linalg.qr(self.modes)
                 q2, r2 = np.linalg.qr(self.weights)
@@ -195,14 +200,23 @@ class Compliance:
         if max_modes is not None:
             keep = min(keep, int(max_modes))
         err = float(s[keep] / s[0]) if keep < s.size and s[0] > 0.0 else 0.0
-        return Compliance(local, u[:, :keep] * s[:keep], v[:, :keep],
+        return Compliance(local, u[:, :keep], v[:, :keep] * s[:keep],
                           f"{self.description} [rank {keep}, dropped/full = {err:.3g}]",
                           truncation_error=err)
 
-    def _orthonormal_diagonal(self) -> np.ndarray | None:
-        """c when modes = weights·diag(c) with orthonormal, sparse weight columns (the Fourier
-        form of :func:`ring_compliance`), else None. Checked, so any operator may pass here."""
-        w, m = self.weights, self.modes
+    def _orthonormal_diagonal(self):
+        """(Φ, c) when the non-local part is Φ diag(c) Φᵀ with orthonormal, sparse columns Φ
+        (the Fourier form of :func:`ring_compliance`: modes = Φ, weights = Φ·diag(c), or the
+        other way round), else None. Checked, so any operator may pass here."""
+        for m, w in ((self.weights, self.modes), (self.modes, self.weights)):
+            c = self._diagonal_of(m, w)
+            if c is not None:
+                return w, c
+        return None
+
+    @staticmethod
+    def _diagonal_of(m, w):
+        """c if m = w·diag(c) with w orthonormal and sparse, else None."""
         if np.count_nonzero(w) > 0.25 * w.size:
             return None
         norms = np.einsum("ij,ij->j", w, w)
@@ -489,10 +503,12 @@ def fourier_modes(nc: int, max_mode: int | None = None) -> tuple[np.ndarray, np.
     for n in range(1, top + 1):
         if 2 * n == nc:
             s = np.sin(n * theta)
-            cols.append(s / np.linalg.norm(s)); order.append(n)
+            cols.append(s / np.linalg.norm(s))
+            order.append(n)
         else:
             for f in (np.cos(n * theta), np.sin(n * theta)):
-                cols.append(f * math.sqrt(2.0 / nc)); order.append(n)
+                cols.append(f * math.sqrt(2.0 / nc))
+                order.append(n)
     return np.column_stack(cols), np.array(order)
 
 
@@ -507,18 +523,20 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     Every axial row of cells deforms with the exact 2-D (plane strain per slice, or plane stress)
     Fourier compliance c_n of its own circumferential pressure: with the orthonormal discrete
     Fourier vectors φ of :func:`fourier_modes`, u_row = Σ φ c_n φᵀ P_row. Modes n = 0 …
-    ``max_mode`` (default nc//2, all the grid resolves). ``modes`` = φ·c_n, ``weights`` = φ, one
-    pair per (n, cos/sin, axial row), so a load cos nθ on the cell centres gives exactly
-    c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same plane assumption) adds its
-    inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid translation). A free ring has no
-    n = 1 term (its net force is reacted by the support).
+    ``max_mode`` (default nc//2, all the grid resolves). ``modes`` = φ (unit shapes),
+    ``weights`` = φ·c_n [m/Pa], one pair per (n, cos/sin, axial row), so a load cos nθ on the cell
+    centres gives exactly c_n·cos nθ. With ``shaft_modulus`` the shaft (solid cylinder, same
+    plane assumption) adds its inward displacement for n = 0 and n ≥ 2 (n = 1 is its rigid
+    translation). A free ring has no n = 1 term (its net force is reacted by the support).
 
-    ``split_local`` (default): when all the grid's modes are kept (``max_mode`` None or
-    ≥ nc//2) the Fourier vectors of a row are a complete orthonormal basis, Σ φφᵀ = I, so the
-    operator is written exactly as ``local`` = c_top (the compliance of the shortest wave the grid
-    resolves, n = nc//2) in every cell plus modes carrying c_n − c_top. The non-local part then
-    decays with n and :meth:`Compliance.low_rank` truncates it efficiently. Otherwise (or with
-    ``split_local=False``) ``local`` is zero and the modes carry c_n.
+    ``split_local`` (default): the Fourier vectors of a row are a complete orthonormal basis,
+    Σ φφᵀ = I, so the operator is written as ``local`` = c_loc in every cell plus modes carrying
+    c_n − c_loc for n ≤ ``max_mode``. Without a cap c_loc = c_top (the compliance of the shortest
+    wave the grid resolves, n = nc//2) and the operator is exact; with a cap the modes above it
+    act through c_loc = the midrange of their c_n, the best constant in the spectral norm (short
+    waves still deform the surface, nearly locally). ``split_local=False``: ``local`` is zero and
+    the modes above the cap are dropped. ``truncation_error`` = ‖C_exact − C‖₂/‖C_exact‖₂
+    = max over the modes above the cap of |c_n − c_loc| (or |c_n|) / max |c_n| (0 when exact).
 
     ``liner_thickness``, ``liner_modulus``, ``liner_poisson`` (all or none): a liner bonded in
     the bore, R ≤ r ≤ R + t_liner, inside the shell R + t_liner ≤ r ≤ R + t_liner +
@@ -544,37 +562,50 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
         moduli, poissons = (liner_modulus, modulus), (liner_poisson, poisson)
     else:
         radii, moduli, poissons = (a, a + shell_thickness), (modulus,), (poisson,)
-    phi, order = fourier_modes(nc, max_mode)
+    phi, order = fourier_modes(nc)  # the complete basis; max_mode selects from it
     cn = {}
     for n in np.unique(order):
         c = layered_ring_mode_compliance(int(n), radii, moduli, poissons, housing, plane)
         if shaft_modulus is not None:
             c += shaft_mode_compliance(int(n), a, shaft_modulus, shaft_poisson, plane)
         cn[int(n)] = c
-    c_col = np.array([cn[int(n)] for n in order])
+    c_all = np.array([cn[int(n)] for n in order])
+    cap = nc // 2 if max_mode is None else int(max_mode)
+    kept = (order <= cap) | (c_all == 0.0)  # a zero mode (free ring, n = 1) stays exactly zero
+    dropped = c_all[~kept]
+    scale = float(np.max(np.abs(c_all))) if c_all.size else 0.0
     c_local = 0.0
-    if split_local and phi.shape[1] == nc:  # complete basis: Σ φ φᵀ = I
-        c_local = cn[nc // 2]
-        c_col = c_col - c_local
+    if split_local:
+        # the modes above the cap act through the best constant in the spectral norm, the
+        # midrange of their c_n (exact when nothing is dropped: c_top)
+        c_local = (0.5 * (dropped.max() + dropped.min()) if dropped.size else cn[nc // 2])
+        err = float(np.max(np.abs(dropped - c_local))) if dropped.size else 0.0
+    else:
+        err = float(np.max(np.abs(dropped))) if dropped.size else 0.0
+    c_col = c_all[kept] - c_local
+    phi = phi[:, kept]
     keep = c_col != 0.0
     phi, c_col = phi[:, keep], c_col[keep]
+    top = min(cap, nc // 2)
     m1 = phi.shape[1]
     # column (mode l, axial row j) holds phi[:, l] on the cells i·na + j
     weights = np.zeros((nc, na, m1, na))
     for j in range(na):
         weights[:, j, :, j] = phi
     weights = weights.reshape(nc * na, m1 * na)
-    modes = weights * np.repeat(c_col, na)[None, :]
+    modes, weights = weights, weights * np.repeat(c_col, na)[None, :]
     shaft = "" if shaft_modulus is None else (
         f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
-    top = int(order.max()) if order.size else 0
     if len(radii) == 3:
         shaft = (f", liner t = {liner_thickness:.4g} m, E = {liner_modulus:.4g} Pa, "
                  f"nu = {liner_poisson:.4g}") + shaft
+    rel = err / scale if scale > 0.0 else 0.0
+    cut = f", modes above n = {top} {'local' if split_local else 'dropped'} (error {rel:.3g})" \
+        if dropped.size else ""
     return Compliance(np.full(nc * na, c_local), modes, weights,
                       f"ring t = {shell_thickness:.4g} m, E = {modulus:.4g} Pa, "
                       f"nu = {poisson:.4g}, {housing} housing, plane {plane}{shaft}, "
-                      f"n <= {top}")
+                      f"n <= {top}{cut}", truncation_error=rel)
 
 
 # ----------------------------------------------------------------------------------------------
