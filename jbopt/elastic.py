@@ -33,10 +33,11 @@ __all__ = [
     "ring_compliance", "ring_mode_compliance", "layered_ring_mode_compliance",
     "shaft_mode_compliance", "fourier_modes",
     "load_compliance", "save_compliance", "interpolation_matrix", "compliance_for",
-    "HOUSINGS", "PLANES",
+    "HOUSINGS", "PLANES", "AXIAL",
 ]
 
 HOUSINGS = ("rigid", "free")
+AXIAL = ("slice", "mean")
 PLANES = ("strain", "stress")
 
 
@@ -517,7 +518,7 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
                     shaft_poisson: float | None = None, max_mode: int | None = None,
                     plane: str = "strain", split_local: bool = True,
                     liner_thickness: float | None = None, liner_modulus: float | None = None,
-                    liner_poisson: float | None = None) -> Compliance:
+                    liner_poisson: float | None = None, axial: str = "slice") -> Compliance:
     """The shell as an elastic ring R ≤ r ≤ R + t in a rigid (clamped) or no (free) housing.
 
     Every axial row of cells deforms with the exact 2-D (plane strain per slice, or plane stress)
@@ -538,6 +539,13 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     the modes above the cap are dropped. ``truncation_error`` = ‖C_exact − C‖₂/‖C_exact‖₂
     = max over the modes above the cap of |c_n − c_loc| (or |c_n|) / max |c_n| (0 when exact).
 
+    ``axial = "mean"``: the modes respond to the width-averaged pressure of each ring of cells
+    and deform the whole width alike (the shell and shaft act as rings across the bearing
+    width, as they do for waves much longer than the width), while the local part c_loc stays
+    per cell. For a pressure uniform across the width it is the same operator as "slice"; it
+    carries 1/Na as many modes (the DAE's cost grows with them). ``"slice"``: plane strain (or
+    stress) per axial slice as above.
+
     ``liner_thickness``, ``liner_modulus``, ``liner_poisson`` (all or none): a liner bonded in
     the bore, R ≤ r ≤ R + t_liner, inside the shell R + t_liner ≤ r ≤ R + t_liner +
     shell_thickness (two bonded layers, :func:`layered_ring_mode_compliance`).
@@ -551,6 +559,8 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     if (shaft_modulus is None) != (shaft_poisson is None):
         raise ValueError("shaft_modulus and shaft_poisson must be given together")
     _lame_ratio(0.0, plane)  # checks `plane`
+    if axial not in AXIAL:
+        raise ValueError(f"axial = {axial!r}: must be one of {', '.join(map(repr, AXIAL))}")
     nc, na, a = grid.circumferential, grid.axial, grid.radius
     liner = (liner_thickness, liner_modulus, liner_poisson)
     if any(v is not None for v in liner):
@@ -588,12 +598,18 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     phi, c_col = phi[:, keep], c_col[keep]
     top = min(cap, nc // 2)
     m1 = phi.shape[1]
-    # column (mode l, axial row j) holds phi[:, l] on the cells i·na + j
-    weights = np.zeros((nc, na, m1, na))
-    for j in range(na):
-        weights[:, j, :, j] = phi
-    weights = weights.reshape(nc * na, m1 * na)
-    modes, weights = weights, weights * np.repeat(c_col, na)[None, :]
+    if axial == "mean":
+        # column l holds phi[:, l] on every axial row: shape uniform across the width, load
+        # the width average (weights phi·c_l/na)
+        modes = np.repeat(phi, na, axis=0)
+        weights = modes * (c_col / na)[None, :]
+    else:
+        # column (mode l, axial row j) holds phi[:, l] on the cells i·na + j
+        weights = np.zeros((nc, na, m1, na))
+        for j in range(na):
+            weights[:, j, :, j] = phi
+        weights = weights.reshape(nc * na, m1 * na)
+        modes, weights = weights, weights * np.repeat(c_col, na)[None, :]
     shaft = "" if shaft_modulus is None else (
         f", shaft E = {shaft_modulus:.4g} Pa, nu = {shaft_poisson:.4g}")
     if len(radii) == 3:
@@ -605,7 +621,8 @@ def ring_compliance(grid, shell_thickness: float, modulus: float, poisson: float
     return Compliance(np.full(nc * na, c_local), modes, weights,
                       f"ring t = {shell_thickness:.4g} m, E = {modulus:.4g} Pa, "
                       f"nu = {poisson:.4g}, {housing} housing, plane {plane}{shaft}, "
-                      f"n <= {top}{cut}", truncation_error=rel)
+                      f"n <= {top}{cut}{', axial mean' if axial == 'mean' else ''}",
+                      truncation_error=rel)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -810,7 +827,7 @@ def compliance_for(problem, grid) -> Compliance | None:
         c = ring_compliance(grid, e.shell_thickness, e.shell_modulus, e.shell_poisson,
                             e.housing, e.shaft_modulus, e.shaft_poisson, e.max_mode, e.plane,
                             liner_thickness=e.liner_thickness, liner_modulus=e.liner_modulus,
-                            liner_poisson=e.liner_poisson)
+                            liner_poisson=e.liner_poisson, axial=e.axial or "slice")
     elif e.model == "file":
         c = load_compliance(e.file, grid)
     else:  # pragma: no cover - Elasticity checks the model

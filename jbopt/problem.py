@@ -680,7 +680,7 @@ ELASTIC_MODELS = {
     "thin_liner": ("liner_thickness", "liner_modulus", "liner_poisson"),
     "ring": ("shell_thickness", "shell_modulus", "shell_poisson", "housing", "shaft_modulus",
              "shaft_poisson", "max_mode", "plane", "modes", "rel_tol", "liner_thickness",
-             "liner_modulus", "liner_poisson"),
+             "liner_modulus", "liner_poisson", "axial"),
     "file": ("file", "modes", "rel_tol"),
 }
 __all__ += ["Elasticity", "ELASTIC_MODELS"]
@@ -694,7 +694,9 @@ class Elasticity:
     ``liner_modulus`` [Pa], ``liner_poisson`` [-]), "ring" (``shell_thickness`` [m],
     ``shell_modulus`` [Pa], ``shell_poisson`` [-], ``housing`` "rigid" (default) or "free",
     optional ``shaft_modulus`` [Pa] with ``shaft_poisson`` [-], optional ``max_mode`` (highest
-    Fourier mode), ``plane`` "strain" (default) or "stress", optional liner bonded in the bore
+    Fourier mode), ``plane`` "strain" (default) or "stress", ``axial`` "slice" (default: each
+    axial row of cells deforms with its own pressure) or "mean" (the modes respond to the
+    width-averaged pressure and deform the whole width alike), optional liner bonded in the bore
     inside the shell: ``liner_thickness``, ``liner_modulus``, ``liner_poisson`` together) or
     "file" (``file``: path of a
     compliance .npz; in a problem file relative to the problem file, stored absolute). "ring" and
@@ -716,6 +718,7 @@ class Elasticity:
     max_mode: int | None = None
     plane: str | None = None
     file: str | None = None
+    axial: str | None = None
     modes: int | None = None
     rel_tol: float | None = None
     _section: ClassVar[str] = "elasticity"
@@ -765,7 +768,8 @@ class Elasticity:
                                "together (an elastic shaft needs both)", missing=True)
         if self.model == "ring":
             for name, choices, default in (("housing", ("rigid", "free"), "rigid"),
-                                           ("plane", ("strain", "stress"), "strain")):
+                                           ("plane", ("strain", "stress"), "strain"),
+                                           ("axial", ("slice", "mean"), "slice")):
                 value = getattr(self, name)
                 if value is None:
                     object.__setattr__(self, name, default)
@@ -930,6 +934,7 @@ _SPEC["elasticity"] = (
     _Key("shaft_modulus", "pressure", None), _Key("shaft_poisson", "dimensionless", None),
     _Key("max_mode", "int", None), _Key("plane", "str", None), _Key("file", "str", None),
     _Key("modes", "int", None), _Key("rel_tol", "dimensionless", None),
+    _Key("axial", "str", None),
 )
 _VISCOSITY_LAWS = ("constant", "vogel")
 _PRESSURE_LAWS = {"barus": BarusPressureFactor, "roelands": RoelandsPressureFactor}
