@@ -54,7 +54,7 @@ from jbopt.laws import flow_factors as pc
 # (A per-state abstolv would do the same, but IDAS rejects it in the sensitivity integrators.)
 T_REF = 1e-6
 N_RING = 5  # ring partial sums per ring: F_x, F_y, M_f, supply flow, leakage flow
-LOCAL_NEWTON_ITERATIONS = 10  # per-cell Newton steps of the local elastic gap (measured: |g| < 1e-15 c at rest on the test rig, 3e-5 c after 6)
+LOCAL_NEWTON_ITERATIONS = 6  # per-cell Newton steps of the local elastic gap from the contact guess (measured: |g| < 1e-15 c at rest after 6 for soft to stiff liners; see _local_gap)
 
 # names of the parameter vector entries (before the per-cell wear depth field)
 SCALAR_PARAMETERS = (
@@ -142,6 +142,39 @@ class _LawTable:
         below = ca.fmin(H - self.lo, 0)
         above = ca.fmax(H - self.hi, 0)
         return v[:, 0] + v[:, 1] * below, v[:, 1], v[:, 2] + above, v[:, 3]
+
+
+_GAP_GUESS = {}  # the universal inverse table of the local elastic contact, built on first use
+
+
+def _gap_guess_table(law_table):
+    """x(log10 κ, r): the root of x − κ·F_5/2(x) = r (the dimensionless local elastic contact:
+    x = h/σ, κ = k·K·E*/σ, r = (h_rigid + …)/σ), a 2-D cubic B-spline over log10 κ ∈ [−4, 3],
+    r ∈ [−60, 12]. F_5/2 is the film's own contact table (linear below its knots), so the table
+    depends on nothing else and is built once per process. It only starts the per-cell Newton
+    (which then converges from the left of the root in a few steps, whatever κ), so its
+    accuracy (~1e−3 in x) is not the model's."""
+    key = (law_table.lo, law_table.hi)
+    if key not in _GAP_GUESS:
+        logk = np.linspace(-4.0, 3.0, 57)
+        r = np.concatenate([np.linspace(-60.0, -8.0, 105), np.linspace(-7.9, 12.0, 200)])
+        K, Rr = np.meshgrid(10.0 ** logk, r, indexing="ij")
+        def F(x):
+            xc = np.clip(x, law_table.lo, law_table.hi)
+            v = np.asarray(law_table.contact.map(xc.size)(xc.ravel()[None, :]))
+            return (v[0] + v[1] * np.minimum(x.ravel() - law_table.lo, 0)).reshape(x.shape)
+
+        # bisection: x − κF(x) rises with x; the root lies in [r, r + κ·F(r)]
+        lo = Rr.copy()
+        hi = Rr + K * F(Rr) + 1e-12
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            below = mid - K * F(mid) < Rr
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        X = 0.5 * (lo + hi)
+        _GAP_GUESS[key] = (ca.interpolant("gap_guess", "bspline", [logk, r], X.ravel(order="F")),
+                           float(r[0]), float(r[-1]))
+    return _GAP_GUESS[key]
 
 
 def _softplus(x):
@@ -511,20 +544,41 @@ class BearingModel:
             if given == "content":
                 y = (c * s_or_p / hT - 1) / wth
                 pres = beta * wth * _softplus(y)
-                dpres = beta * ca.exp(-_softplus(-y)) * (-c * s_or_p / hT**2) * dhT  # σ(y)·dΘ/dh
+                sig = ca.exp(-_softplus(-y))  # logistic σ(y) = d softplus/dy
+                dpres = beta * sig * (-c * s_or_p / hT**2) * dhT  # ∂p/∂h
+                dpres_ds = beta * sig * c / hT  # ∂p/∂s
             else:
-                pres, dpres = s_or_p, 0
+                pres, dpres, dpres_ds = s_or_p, 0, 1
             g = v - (k * (pres + pa) + b) / c
             dg = 1 - k * (dpres + dpa)
-            return g, dg
+            return g, dg, dpres_ds, pres + pa
 
         vi = b / c
+        if not self.smooth:
+            # start at the root of the contact-only equation (film pressure left out in the
+            # content form): left of the true root, where Newton rises monotonically
+            table, r_lo, r_hi = _gap_guess_table(self.law_table)
+            kappa = ca.fmax(k * KE / sigma, 1e-4)
+            r = (h_rigid + b + (0 if given == "content" else k * s_or_p)) / sigma
+            rc = ca.fmin(ca.fmax(r, r_lo), r_hi)
+            x0 = table.map(h_rigid.shape[0])(ca.horzcat(ca.log10(kappa), rc).T).T + (r - rc)
+            vi = ca.fmax(vi, (sigma * x0 - h_rigid) / c)
         for _ in range(LOCAL_NEWTON_ITERATIONS):
-            g, dg = residual(vi)
+            g, dg = residual(vi)[:2]
             vi = vi - g / dg
+        # the root as a value without derivatives plus its first-order dependence on the inputs
+        # with frozen coefficients: value v, derivative −(g_s ds + g_hr dh_r + g_b db + g_k dk)/g_v
+        # (implicit function theorem), the cheapest derivative graph there is
         vi = ca.stop_diff(vi, 1)
-        g, dg = residual(vi)
-        return c * (vi - (g - ca.stop_diff(g, 1)) / ca.stop_diff(dg, 1)), g
+        g, dg, dp_ds, P = (ca.stop_diff(e, 1) if isinstance(e, ca.MX) else e
+                           for e in residual(vi))
+
+        def delta(e):  # value 0, derivative de
+            return e - ca.stop_diff(e, 1) if isinstance(e, ca.MX) else 0
+
+        dv = -(-k / c * dp_ds * delta(s_or_p) + (dg - 1) / c * delta(h_rigid)
+               - delta(b) / c - P / c * delta(k)) / dg
+        return c * (vi + dv), g
 
     def _elastic_gap(self, h_rigid, s_free, pressure_free, z, scale):
         """The gap h = h_rigid + u with the elastic opening u of every cell (CasADi column)."""

@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from jbopt import load_problem
@@ -97,40 +96,44 @@ def test_local_and_modal_forms_of_one_operator_agree(rig):
 
 
 # ----------------------------------------------------------------------------------------------
-def _winkler_rest_solution(rig, k, asperity_load):
+def _winkler_rest_solution(model, k, asperity_load):
     """Independent solution at rest on a Winkler liner, axially uniform (film pressure nil):
 
         P(θ) = p_a(h),  h = c − e·cos θ + k·P(θ),   R·B·∫ P cos θ dθ = asperity load,
 
-    P(θ) from brentq on the exact Greenwood–Tripp law at each θ, the load by adaptive
-    quadrature, e by brentq. Returns e and P(θ) as a function."""
-    b, con = rig.bearing, rig.contact
-    c, R, B = b.radial_clearance, b.radius, b.width
-    sigma = rig.surfaces.combined_rms_roughness
+    P(θ) by bisection on the exact Greenwood–Tripp law (numpy, vectorised over θ), the load by
+    400-point Gauss–Legendre quadrature over the contact arc (p_a is C¹ and vanishes at
+    h = 5σ, its cut-off), e by brentq. Returns e and P(θ) as a function."""
+    problem = model.problem
+    con = problem.contact
+    c, R, B = problem.bearing.radial_clearance, problem.bearing.radius, problem.bearing.width
+    sigma = model.pair.sigma
 
     def pa(h):
-        return float(gt.asperity_pressure(np.array([h]), sigma, con.elastic_factor,
-                                          con.composite_modulus)[0])
+        return np.asarray(gt.asperity_pressure(h, sigma, con.elastic_factor,
+                                               con.composite_modulus), float)
 
     def pressure(theta, e):
         hr = c - e * np.cos(theta)
-        # P ↦ P − p_a(h_r + kP) rises from −p_a(h_r) < 0; its root lies below p_a(h_r)
-        hi = pa(hr)
-        if hi <= 0.0:
-            return 0.0
-        return brentq(lambda P: P - pa(hr + k * P), 0.0, hi, xtol=1e-6, rtol=1e-13)
+        lo, hi = np.zeros_like(hr), pa(hr)  # P − p_a(h_r + kP) rises from −p_a(h_r) to ≥ 0
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            below = mid - pa(hr + k * mid) < 0
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        return 0.5 * (lo + hi)
+
+    nodes, wts = np.polynomial.legendre.leggauss(400)
 
     def load(e):
-        # contact where the asperities touch: F_5/2 vanishes for h > 5σ (the law's cut-off)
-        top = np.arccos(min(1.0, (c - 5 * sigma - k * 1e9) / e)) if e > 0 else 0.0
-        top = min(np.pi / 2, max(top, 0.6))
-        val, _ = quad(lambda t: pressure(t, e) * np.cos(t), -top, top, limit=400,
-                      epsabs=0.0, epsrel=1e-10, points=[0.0])
-        return R * B * val
+        top = np.arccos(np.clip((c - 5 * sigma) / e, -1.0, 1.0))
+        th = top * nodes
+        return R * B * top * np.sum(wts * pressure(th, e) * np.cos(th))
 
-    e = brentq(lambda e: load(e) - asperity_load, c * 0.9, c * 1.5 + 10 * k * 1e8, xtol=1e-16,
-               rtol=1e-12)
-    return e, lambda theta: np.array([pressure(t, e) for t in np.atleast_1d(theta)])
+    lo, hi = c - 5 * sigma, c + 5 * sigma
+    while load(hi) < asperity_load:
+        hi += 5 * sigma
+    e = brentq(lambda e: load(e) - asperity_load, lo, hi, xtol=1e-18, rtol=1e-13)
+    return e, lambda theta: pressure(np.asarray(theta, float), e)
 
 
 def test_soft_liner_at_rest_against_an_independent_solution(rig):
@@ -149,7 +152,7 @@ def test_soft_liner_at_rest_against_an_independent_solution(rig):
     e_dae = x[model.layout.eccentricity][0] * c
     k = model.compliance.local[0]
     w_asp = float(np.hypot(*o["force_asperity"]))
-    e_ind, P_ind = _winkler_rest_solution(rig, k, w_asp)
+    e_ind, P_ind = _winkler_rest_solution(model, k, w_asp)
     assert (e_dae - c) == pytest.approx(e_ind - c, rel=1e-3)
     th = model.grid.cell_theta[::grid[1]]
     th = np.where(th > np.pi, th - 2 * np.pi, th)
