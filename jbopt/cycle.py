@@ -25,7 +25,7 @@ import numpy as np
 
 from jbopt.model import BearingModel
 from jbopt.results import CycleResult
-from jbopt.steady import rest_equilibrium
+from jbopt.steady import GAP_RESIDUAL_TOL, rest_equilibrium
 
 
 class CycleError(RuntimeError):
@@ -233,6 +233,13 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
         np.array(phase_of), np.array(taus), idas_stats=stats, cpu_time=time.process_time() - cpu0,
         build_time=build_time, complete=failure is None,
     )
+    if failure is None and result.summary["elastic_gap_residual"] > GAP_RESIDUAL_TOL:
+        i = int(np.argmax(np.asarray(result.max_elastic_deformation)))
+        raise CycleError(
+            f"the local elastic equation did not converge along the cycle (largest residual "
+            f"{result.summary['elastic_gap_residual']:.3g} c, limit {GAP_RESIDUAL_TOL:g} c; "
+            f"largest deformation at t = {result.t[i]:.6g} s, {result.speed_rpm[i]:.6g} rpm): "
+            f"the result is kept in the exception's .partial but is not to be trusted", result)
     if failure is not None:
         t_f, piece, err = failure
         eps = float(np.hypot(*x[L.eccentricity]))

@@ -24,11 +24,15 @@ from scipy.optimize import brentq
 
 from jbopt.laws import contact as gt
 from jbopt.laws import flow_factors as pc
+from jbopt import model as _model_module
 from jbopt.model import T_REF
 from jbopt.newton import NewtonError, newton, pseudo_transient_newton
 
 
 STEADY_MOBILITY_TIME = 1e-3  # s: pseudo-time scale of the shaft in the steady continuation
+# largest accepted residual of the local elastic equation (units of the clearance c): 1e-8 c is
+# 0.2 pm on the test rig; the unrolled Newton reaches 1e-15 (measured), a failure is far above
+GAP_RESIDUAL_TOL = 1e-8
 
 
 class EquilibriumError(RuntimeError):
@@ -90,7 +94,8 @@ def rest_equilibrium(model, wear_depth=None, load=None):
         res = ca.vertcat(fields["dm_dt"] / (model.clearance / 1e-3),
                          (Fz + load_v) / model.load_ref, alg)
         model._cache[key] = ca.Function("rest", [u, p], [res, ca.jacobian(res, u),
-                                                         fields["film_thickness"]])
+                                                         fields["film_thickness"],
+                                                         fields["elastic_gap_residual"]])
     F = model._cache[key]
     qx = _shaft_guess_on_asperities(model, wear)
     nz = model.layout.n_z
@@ -100,7 +105,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
         pv[L.p_index("compliance_scale")] = scale
 
         def fun(u):
-            r, J, _ = F(u, pv)
+            r, J, *_ = F(u, pv)
             return np.asarray(r).ravel(), J.sparse()
 
         return newton(fun, start, tol=1e-10).u
@@ -125,7 +130,15 @@ def rest_equilibrium(model, wear_depth=None, load=None):
         raise EquilibriumError(f"static equilibrium at rest not found: {err}") from None
     p_free = P * u[:L.n_film]
     q = u[L.n_film:L.n_film + 2]
-    h = np.asarray(F(u, pv)[2]).ravel()  # nominal gap, elastic opening included
+    _, _, h, gap_res = F(u, pv)
+    h = np.asarray(h).ravel()  # nominal gap, elastic opening included
+    if float(gap_res) > GAP_RESIDUAL_TOL:
+        raise EquilibriumError(
+            f"static equilibrium at rest: the local elastic equation of a cell did not converge "
+            f"(residual {float(gap_res):.3g} c after jbopt.model.LOCAL_NEWTON_ITERATIONS = "
+            f"{_model_module.LOCAL_NEWTON_ITERATIONS} Newton steps); the compliance is outside "
+            f"the range the "
+            f"solver was tested on")
     hT = h if model.smooth else np.asarray(pc.expected_gap(h, model.pair.sigma)).ravel()
     theta = fill_from_pressure(p_free, model.bulk_modulus, model.cavitation_width)
     x0 = np.zeros(L.n_x)
@@ -322,5 +335,14 @@ def steady_state(problem, speed_rpm, load_N=None, grid=None, model=None):
     L = model.layout
     x = model_state_from_steady(model, u, omega)
     z = u[L.n_film + 2:]
+    if model.compliance is not None:
+        from jbopt.results import evaluate_outputs
+
+        gap_res = float(evaluate_outputs(model, x, z, model.parameters(load=load))[
+            "elastic_gap_residual"][0])
+        if gap_res > GAP_RESIDUAL_TOL:
+            raise EquilibriumError(
+                f"steady state at {speed_rpm:.6g} rpm: the local elastic equation of a cell did "
+                f"not converge (residual {gap_res:.3g} c, limit {GAP_RESIDUAL_TOL:g} c)")
     return SteadyState.from_state(model, x, z, model.parameters(load=load), omega,
                                   newton_iterations=iters, cpu_time=time.process_time() - t0)

@@ -139,11 +139,12 @@ def _winkler_rest_solution(model, k, asperity_load):
 def test_soft_liner_at_rest_against_an_independent_solution(rig):
     """Shaft position, contact pressure and contact width at rest on a 2 mm polymer liner.
 
-    The DAE's equilibrium (180 x 2 cells: the contact spans ~40 cells) against scipy on the
-    continuous angle. The DAE's load is a midpoint sum over cells, hence a discretisation error
-    O(Δθ²·P''): 2e-4 relative measured on e − c (the deformation), 1e-3 on the pressures;
-    tolerances 1e-3 and 5e-3. The film pressure at rest (supply groove) carries 0.1 % of the
-    load; the independent solution carries what the DAE's asperities carry."""
+    The DAE's equilibrium (180 x 2 cells: the contact spans ~30 cells) against scipy on the
+    continuous angle. The DAE's load is a midpoint sum over cells, a discretisation error
+    O(Δθ²·P''/24) ~ 1e-5 here: measured 1.4e-5 relative on e − c (the sinking into the liner)
+    and 9e-6 of the peak on the pressures; tolerance 1e-4 for both. The film pressure at rest
+    (supply groove) carries 0.5 % of the load; the independent solution carries what the DAE's
+    asperities carry."""
     grid = (180, 2)
     soft = _liner(rig, 2e-3, 2e9, 0.4)
     model = BearingModel(soft, grid)
@@ -153,13 +154,12 @@ def test_soft_liner_at_rest_against_an_independent_solution(rig):
     k = model.compliance.local[0]
     w_asp = float(np.hypot(*o["force_asperity"]))
     e_ind, P_ind = _winkler_rest_solution(model, k, w_asp)
-    assert (e_dae - c) == pytest.approx(e_ind - c, rel=1e-3)
+    assert (e_dae - c) == pytest.approx(e_ind - c, rel=1e-4)
     th = model.grid.cell_theta[::grid[1]]
     th = np.where(th > np.pi, th - 2 * np.pi, th)
     P_dae = o["asperity_pressure"].reshape(grid)[:, 0]
     near = np.abs(th) < np.radians(15)
-    np.testing.assert_allclose(P_dae[near], P_ind(th[near]), rtol=5e-3,
-                               atol=5e-3 * P_dae.max())
+    np.testing.assert_allclose(P_dae[near], P_ind(th[near]), rtol=0, atol=1e-4 * P_dae.max())
     # and the deformation is the liner's: u = k·(p_a + p) in every cell (the local equation)
     P_all = o["asperity_pressure"] + o["film_pressure"]
     np.testing.assert_allclose(o["elastic_deformation"], k * P_all, rtol=1e-10,
@@ -189,12 +189,24 @@ def test_liner_at_rest_spreads_the_contact_and_carries_the_load(rig):
     assert r["u"] == 0.0
     assert r["width"] < al["width"] < po["width"]
     assert r["peak"] > al["peak"] > po["peak"]
-    # measured: the polymer liner spreads the contact ~2.5x and drops the peak ~3x
+    # measured (120 x 2): peak 25.9 → 17.7 (aluminium) → 7.6 MPa (polymer), contact arc
+    # 24° → 30° → 60°
     assert po["width"] > 2 * r["width"] and po["peak"] < 0.5 * r["peak"]
     # the shaft sinks into the liner by about its deformation under the peak (within 20 %:
     # the asperity gap at the lower peak pressure is larger, which takes some of it back)
     c = rig.bearing.radial_clearance
     assert (po["e"] - r["e"]) * c == pytest.approx(po["u"], rel=0.2)
+
+
+def test_unconverged_local_elastic_equation_is_reported(rig, monkeypatch):
+    """Too few per-cell Newton steps for a soft liner: a clear error, not a wrong equilibrium."""
+    import jbopt.model
+    from jbopt.steady import EquilibriumError
+
+    monkeypatch.setattr(jbopt.model, "LOCAL_NEWTON_ITERATIONS", 0)
+    model = BearingModel(_liner(rig, 2e-3, 2e9, 0.4), (24, 2))
+    with pytest.raises(EquilibriumError, match="local elastic equation .* did not converge"):
+        rest_equilibrium(model)
 
 
 # ----------------------------------------------------------------------------------------------
