@@ -51,6 +51,7 @@ print({MARK!r} + json.dumps({{
     "breakaway_ratio": breakaway_ratio,
     "steady_vs_hold": steady_vs_hold,
     "top_speed_rpm": cycle.top_speed_rpm,
+    "summary_elastic": summary_el,
 }}))
 """
 
@@ -154,6 +155,25 @@ def test_start_stop_notebook(executed):
     # and still catches a shaft that has not settled or a steady solve on another branch.
     for name, rel in v["steady_vs_hold"].items():
         assert math.isfinite(rel) and rel < 1e-3, f"steady vs end of hold, {name}: {rel:.2e}"
+
+
+def test_start_stop_notebook_compares_rigid_and_elastic(executed):
+    """The elastic test rig's cycle in the notebook: complete, deformed, and the direction of the
+    change. The solids conform to the shaft in the loaded zone, a flatter wedge: the film needs
+    a higher speed to carry the load, so the elastic rig lifts off later (measured: 351 → 429 rpm
+    on 24 x 6, 390 → 401 on 32 x 8, 356 → 385 on 64 x 16; on 16 x 4 the contact is one cell and
+    the sign flips, 437 → 412). The wear volume (asperity load x sliding distance) moves with
+    it, by less than 30 % on these grids (measured −0.5 % on 24 x 6: the later lift-off is offset
+    by a lower wear rate of the spread contact); breakaway is boundary friction,
+    μ·W·R either way (5 %)."""
+    _, v = executed
+    s, e = v["summary"], v["summary_elastic"]
+    assert e["complete"] and s["max_elastic_deformation"] == 0.0
+    assert 1e-8 < e["max_elastic_deformation"] < 5e-6
+    assert e["elastic_gap_residual"] < 1e-8
+    assert e["wear_volume"] == pytest.approx(s["wear_volume"], rel=0.3)
+    assert s["lift_off_speed"] < e["lift_off_speed"] < 1.5 * s["lift_off_speed"]
+    assert e["breakaway_torque"] == pytest.approx(s["breakaway_torque"], rel=0.05)
 
 
 def test_notebook_saved_without_outputs():
