@@ -841,3 +841,25 @@ def test_compliance_for_models(tmp_path):
     np.testing.assert_allclose(c.matrix(), full, rtol=0, atol=1e-12 * np.abs(full).max())
     with pytest.raises(ProblemError, match="elasticity.modes"):
         problem_from_dict(with_elasticity({"model": "file", "file": "x.npz", "modes": 1.5}))
+
+
+def test_ring_axial_mean_equals_slices_for_a_pressure_uniform_across_the_width():
+    """axial = "mean": the same operator as "slice" on an axially uniform load (exact, to
+    rounding), Na times fewer modes, and the width-average of an axially varying load."""
+    g = make_grid(nc=16, na=4)
+    args = (4e-3, 210e9, 0.3)
+    kw = dict(shaft_modulus=210e9, shaft_poisson=0.3, max_mode=5)
+    sl = ring_compliance(g, *args, **kw)
+    mn = ring_compliance(g, *args, axial="mean", **kw)
+    assert mn.n_modes * g.axial == sl.n_modes
+    th = (np.arange(g.circumferential) + 0.5) * 2 * np.pi / g.circumferential
+    p_ring = 1e6 * (1 + np.cos(th) + 0.3 * np.sin(3 * th))
+    P = np.repeat(p_ring, g.axial)  # uniform across the width (flat order i·Na + j)
+    np.testing.assert_allclose(mn.apply(P), sl.apply(P), rtol=1e-12, atol=1e-25)
+    # an axially varying load: the modal part sees only its width average
+    w = np.tile(np.linspace(0.5, 1.5, g.axial), g.circumferential)
+    u = mn.apply(P * w) - mn.local * P * w
+    u_mean = mn.apply(P * w.mean()) - mn.local * P * w.mean()
+    np.testing.assert_allclose(u, u_mean, rtol=1e-12, atol=1e-25)
+    with pytest.raises(ValueError, match="axial"):
+        ring_compliance(g, *args, axial="average")
