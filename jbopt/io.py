@@ -97,7 +97,8 @@ STEADY_UNITS = {
     "cpu_time": "s",
 }
 
-FIELD_NAMES = ("film_pressure", "fill_ratio", "asperity_pressure", "film_thickness")
+FIELD_NAMES = ("film_pressure", "fill_ratio", "asperity_pressure", "film_thickness",
+               "elastic_deformation")
 
 SUMMARY_FILE, TIMESERIES_FILE, FIELDS_FILE, PROBLEM_FILE = (
     "summary.json", "timeseries.csv", "fields.npz", "problem.toml")

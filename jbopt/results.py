@@ -304,6 +304,8 @@ class CycleResult:
             f"  friction energy         {s['friction_energy']:.4g} J",
             f"  max drive torque        {s['max_drive_torque']:.4g} N m",
             f"  mass balance error      {s['mass_balance_error']:.2e}",
+            *([f"  max elastic deformation {s['max_elastic_deformation'] * 1e6:.4g} um"]
+              if s.get("max_elastic_deformation", 0.0) > 0 else []),
             f"  cpu time                {s['cpu_time']:.3f} s ({st.get('n_steps', 0)} IDAS steps, "
             f"{st.get('calls', 0)} calls)",
         ]
