@@ -818,6 +818,21 @@ class Problem:
         if self.elasticity is None:
             object.__setattr__(self, "elasticity", Elasticity())
         _instance("elasticity", self.elasticity, Elasticity, "an Elasticity")
+        if self.elasticity.model == "file":
+            # a user compliance file is read and checked against this bearing and grid now,
+            # before any model is built (wrong shape, another bearing, NaN: one clear error)
+            from jbopt.elastic import ComplianceFileError, load_compliance
+            from jbopt.grid import FilmGrid
+
+            try:
+                load_compliance(self.elasticity.file, FilmGrid.from_problem(self))
+            except ComplianceFileError as err:
+                raise ProblemError("elasticity.file", self.elasticity.file,
+                                   f"is not a usable compliance file: {err}") from None
+            except OSError as err:
+                raise ProblemError("elasticity.file", self.elasticity.file,
+                                   f"cannot be read ({err.strerror or err}): the path of a "
+                                   "compliance .npz file (docs/elastic.md)") from None
         sigma, c = self.surfaces.combined_rms_roughness, self.bearing.radial_clearance
         if sigma >= MAX_ROUGHNESS_TO_CLEARANCE * c:
             shell, shaft = self.surfaces.shell, self.surfaces.shaft

@@ -380,3 +380,61 @@ def test_optimise_ramp_below_the_fastest_ramp_is_refused_before_ipopt(tmp_path, 
     line, = run.err.strip().splitlines()
     assert "infeasible: argument --ramp-time" in line and "smallest feasible" in line
     assert "0.162" in line
+
+
+# -- a user compliance file ([elasticity] model = "file") ----------------------------------------
+def _compliance_problem(tmp_path, theta, y, matrix) -> Path:
+    # written raw: save_compliance itself refuses such arrays
+    np.savez(tmp_path / "housing.npz", theta=theta, y=y, compliance=matrix)
+    text = Path(TESTRIG).read_text()
+    text += '\n[elasticity]\nmodel = "file"\nfile = "housing.npz"\n'
+    path = tmp_path / "rig_file.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("case", ["wrong shape", "another bearing", "not finite"])
+def test_bad_compliance_file_is_one_line_before_any_work(tmp_path, no_work, case):
+    """A compliance file of a wrong shape, for a bearing of another width, or with NaN: exit 2,
+    one line naming the key, the file, the array and what is accepted; no model is built."""
+    nt, ny = 16, 4
+    theta = (np.arange(nt) + 0.5) * 2 * np.pi / nt
+    y = np.linspace(-0.008, 0.008, ny)  # the test rig is 16 mm wide, y from mid-width
+    C = 1e-14 * np.eye(nt * ny)
+    words = {"wrong shape": ["compliance", "square"], "another bearing": ["y", "width"],
+             "not finite": ["compliance", "NaN"]}[case]
+    if case == "wrong shape":
+        C = C[:, :-4]
+    elif case == "another bearing":
+        y = np.linspace(-0.02, 0.02, ny)
+    else:
+        C[3, 5] = np.nan
+    path = _compliance_problem(tmp_path, theta, y, C)
+    run = _run(["simulate", str(path), "--out", str(tmp_path / "out"), "--grid", "16x4"])
+    assert run.code == 2
+    lines = run.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in run.err, run.err
+    assert "elasticity.file" in lines[0] and "housing.npz" in lines[0]
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+def test_compliance_file_on_another_grid_is_interpolated(tmp_path):
+    """A ring compliance written on a finer grid runs on the problem's grid (interpolated)."""
+    from jbopt.elastic import ring_compliance, save_compliance
+    from jbopt.grid import FilmGrid
+
+    rig = load_problem(TESTRIG)
+    fine = FilmGrid.from_problem(rig, (32, 8))
+    C = ring_compliance(fine, 2.5e-3, 210e9, 0.3, axial="mean", max_mode=6).matrix()
+    theta = (np.arange(32) + 0.5) * 2 * np.pi / 32
+    y = (np.arange(8) + 0.5) * rig.bearing.width / 8 - rig.bearing.width / 2
+    save_compliance(tmp_path / "housing.npz", theta, y, C)
+    text = Path(TESTRIG).read_text() + '\n[elasticity]\nmodel = "file"\nfile = "housing.npz"\nmodes = 13\n'
+    path = tmp_path / "rig_file.toml"
+    path.write_text(text)
+    run = _run(["simulate", str(path), "--grid", "16x4", "--out", str(tmp_path / "out"),
+                "--quiet", "--no-plots"])
+    assert run.code == 0, run.err
+    s = load_cycle_summary(tmp_path / "out")
+    assert s["complete"] and s["max_elastic_deformation"] > 0
