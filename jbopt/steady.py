@@ -185,7 +185,7 @@ def _ocvirk_guess(model, omega, load):
 
 def _newtonian_model(model):
     """The same model with the low-shear, ambient-pressure viscosity (no pressure or shear
-    law); built once per model."""
+    law) and rigid surfaces; built once per model."""
     key = ("newtonian",)
     if key not in model._cache:
         import dataclasses
@@ -197,7 +197,7 @@ def _newtonian_model(model):
         g = model.grid
         model._cache[key] = BearingModel(
             dataclasses.replace(prob, lubricant=lub), (g.circumferential, g.axial),
-            sum_groups=model.sum_groups, law_table=model.law_table is not None)
+            sum_groups=model.sum_groups, law_table=model.law_table is not None, compliance=None)
     return model._cache[key]
 
 
@@ -261,19 +261,24 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
         return pseudo_transient_newton(fun, u0, mass, dt0=0.1 * dt0, tol=1e-9, max_iter=300,
                                        step_limit=limit, growth=(0.5, 2.0))
 
+    u0_template = np.zeros(L.n_film + 2 + nz)
     if guess is not None:
         try:
             sol = attempt(1.0, guess)
             return sol.u, sol.iterations
         except NewtonError:
             pass
-    if getattr(model, "viscosity_law", None) is not None:
+    if getattr(model, "viscosity_law", None) is not None or model.layout.n_modes:
         # pressure- or shear-dependent viscosity: start from the Newtonian solution (the same
         # states). A cold start can stall: with a piezoviscous law the Poiseuille outflow of a
         # cell, ∝ p·exp(−α·p), falls again above p = 1/α, so a cell overfilled by a trial step
-        # drains ever slower.
+        # drains ever slower. Elastic modes: from the rigid solution (its ring sums first, the
+        # modal amplitudes from zero): the test rig's ring model took 248 iterations cold, 41
+        # from the rigid state (39 of them rigid). A purely local compliance (thin liner) starts
+        # cold: 51 iterations, against 135 from the rigid state (measured, 32 x 8, 3000 rpm)
         try:
             base, base_iters = solve_steady(_newtonian_model(model), omega, load, wear_depth)
+            base = np.r_[base, np.zeros(len(u0_template) - len(base))]
             sol = attempt(1.0, base)
             return sol.u, base_iters + sol.iterations
         except (NewtonError, EquilibriumError):
