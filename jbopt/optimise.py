@@ -1,22 +1,31 @@
 """Optimal start-up and stopping ramps: Ipopt over the IDAS model (issue 5, docs/optimise.md).
 
-The decision variables are the accelerations a_k of ``segments`` piecewise-constant pieces of
-equal length Δt = ramp_time/segments. Each piece is one call of the same IDAS integrator on the
-scaled segment time τ ∈ [0, 1] (the accelerations are integrator *parameters*), chained from the
-shaft at rest, so the NLP is built once: a CasADi expression graph u → (wear, drive torques).
+Parametrisation: the *drive torque* is piecewise constant on ``segments`` pieces whose
+*durations are free* too (they sum to the ramp time). The shaft then follows its own equation
+of motion J dω/dt = T_k − M_f (the DAE's torque-driven mode), so
 
-Gradients come from IDAS *forward* sensitivities (``ad_weight = 0`` on the chain): there are few
-parameters (K accelerations) and many outputs (a drive-torque sample per output time plus the
-wear), and the adjoint mode of CasADi's IDAS interface with algebraic states and many output
-times is unreliable. The wear is a slack variable s with the equality constraint
-wear(u)/wear_ref − s = 0, so each Ipopt iteration integrates the chain once for g and once with
-sensitivities for its Jacobian (nothing is integrated for f or ∇f).
+* the torque limit |T_k| ≤ T_max is a bound on the decision variables and holds at every instant
+  of the trajectory, not only at samples (the drive torque *is* the parameter);
+* the time-optimal ramp (full torque until top speed) and "full torque through the mixed regime,
+  then whatever reaches top speed in time" are inside the feasible set: the piecewise-constant
+  accelerations of equal length used before could not express them (docs/optimise.md).
 
-Scaling: u_k = a_k / a_lin (a_lin = ω_top/ramp_time, the linear ramp is u = 1), the wear is
-divided by the linear ramp's wear, the torques by the torque limit: everything is of order 1.
+Each piece is one call of the same IDAS integrator on the scaled segment time τ ∈ [0, 1] with the
+torque and the duration as integrator *parameters*, chained from the shaft at rest (or from the
+end of the hold for a stop), so the NLP is built once: a CasADi graph (T, d) → (wear, speeds).
+
+Gradients come from IDAS *forward* sensitivities (``ad_weight = 0`` on the chain): 2K parameters,
+many outputs (a speed sample per output time plus the wear), and the adjoint mode of CasADi's
+IDAS interface with algebraic states and many output times is unreliable. The wear is a slack
+variable s with the equality constraint wear(u)/wear_ref − s = 0, so each Ipopt iteration
+integrates the chain once for g and once with sensitivities for its Jacobian.
+
+Scaling: T_k / T_max ∈ [−1, 1], d_k / (ramp_time/K), wear / linear ramp's wear, ω / ω_top.
 """
 from __future__ import annotations
 
+import contextlib
+import functools
 import sys
 import time
 from dataclasses import dataclass, field
@@ -31,6 +40,71 @@ from jbopt.steady import rest_equilibrium
 PHASES = ("start-up", "stopping", "both")
 OBJECTIVES = ("wear_volume", "max_wear_depth")
 ACTIVE_TOL = 1e-3  # a scaled constraint within this of its bound counts as active
+MIN_DURATION = 1e-3  # lower bound of d_k / (ramp_time/K): a piece may shrink to 0.1 % of its share
+# Ipopt statuses after which the result is a usable (locally optimal or best-so-far) ramp
+USABLE = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Maximum_Iterations_Exceeded")
+
+
+class _MessageFilter:
+    """A stderr stand-in that keeps CasADi's evaluation warnings (IDAS trial steps that met a
+    NaN or Inf in the residual and were rejected and retried with a smaller step: recovered,
+    not failures) in a list and passes everything else through."""
+
+    def __init__(self, target, store):
+        self.target, self.store, self.buf = target, store, ""
+
+    def write(self, text):
+        self.buf += text
+        while "\n" in self.buf:
+            line, self.buf = self.buf.split("\n", 1)
+            if line.startswith("CasADi - ") and "WARNING(" in line:
+                self.store.append(line.split("WARNING(", 1)[1].rsplit(")", 1)[0].strip('"'))
+            else:
+                self.target.write(line + "\n")
+        return len(text)
+
+    def flush(self):
+        if self.buf:
+            self.target.write(self.buf)
+            self.buf = ""
+        self.target.flush()
+
+    def __getattr__(self, name):
+        return getattr(self.target, name)
+
+
+@contextlib.contextmanager
+def _messages(store):
+    """Collect CasADi's recovered-evaluation warnings into ``store`` (see _MessageFilter)."""
+    old = sys.stderr
+    sys.stderr = _MessageFilter(old, store)
+    try:
+        yield store
+    finally:
+        sys.stderr.flush()
+        sys.stderr = old
+
+
+def _message_summary(store) -> dict:
+    out = {}
+    for m in store:
+        out[m] = out.get(m, 0) + 1
+    return out
+
+
+def _conv(v):
+    """JSON-ready: arrays to lists, non-finite floats to None, numpy scalars to Python."""
+    if isinstance(v, np.ndarray):
+        return [_conv(x) for x in v.tolist()]
+    if isinstance(v, float) and not np.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: _conv(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_conv(x) for x in v]
+    if isinstance(v, (np.floating, np.integer, np.bool_)):
+        return _conv(v.item())
+    return v
 
 
 @dataclass(frozen=True)
@@ -39,11 +113,11 @@ class RampOptimum:
 
     phase: str
     objective: str
-    accelerations: np.ndarray  # rad/s², one per segment (start-up first for phase "both")
+    accelerations: np.ndarray  # rad/s², mean Δω/Δt of each segment (start-up first for "both")
     times: np.ndarray  # s, knot times of each ramp from its own start (segments + 1 per ramp)
     speed_profile: np.ndarray  # rad/s at the knots
     wear_volume: float  # m³, the optimiser's wear of the optimised phase(s)
-    baseline_wear_volume: float  # m³, linear ramp(s) of the same duration
+    baseline_wear_volume: float  # m³, linear ramp(s) of the same duration (simulate_cycle)
     fastest_ramp_wear_volume: float  # m³, full torque until top speed (nan if not computed)
     fastest_ramp_time: float  # s, duration of that fastest ramp (nan if not computed)
     objective_value: float  # m³ or m (max wear depth) of the optimum
@@ -55,13 +129,24 @@ class RampOptimum:
     wall_time: float  # s
     torque_limit: float
     ramp_time: float
-    sample_times: np.ndarray  # s, where the drive torque is constrained
-    drive_torque: np.ndarray  # N m at those samples (optimiser's bookkeeping)
+    sample_times: np.ndarray  # s, output samples of the optimised pieces (speed constraints)
+    drive_torque: np.ndarray  # N m at those samples (= the piece's torque, torque-driven)
     segments: tuple  # jbopt.cycle.Segment of the whole cycle, ready for simulate_cycle
     resimulated: dict = field(default_factory=dict)  # simulate_cycle summary + rel. difference
     history: list = field(default_factory=list, repr=False)  # Ipopt iterates (objective, inf_pr)
     grid: tuple = (0, 0)
     resimulated_cycle: object = field(default=None, repr=False, compare=False)  # CycleResult
+    drive_torques: np.ndarray = None  # N m, the decision variables: torque of each piece
+    durations: np.ndarray = None  # s, the decision variables: duration of each piece
+    speed_samples: np.ndarray = None  # rad/s at sample_times (optimiser's bookkeeping)
+    friction_energy: float = np.nan  # J, friction energy of the optimised phase(s)
+    baseline_friction_energy: float = np.nan  # J, of the linear ramp(s)
+    baseline_max_drive_torque: float = np.nan  # N m, the linear ramp's peak (may exceed the limit)
+    start_point: str = ""  # which start point Ipopt was given (see optimise_ramp)
+    # CasADi's warnings during the run, {message: count}: IDAS trial steps that met a NaN/Inf
+    # and were retried with a smaller step (recovered; kept here, not printed)
+    solver_messages: dict = field(default_factory=dict, repr=False)
+    parametrisation: str = "piecewise-constant drive torque, free durations"
 
     @property
     def wear_reduction(self) -> float:
@@ -69,19 +154,6 @@ class RampOptimum:
         return 1.0 - self.wear_volume / self.baseline_wear_volume
 
     def to_dict(self) -> dict:
-        def conv(v):
-            if isinstance(v, np.ndarray):
-                return [conv(x) for x in v.tolist()]
-            if isinstance(v, float) and not np.isfinite(v):
-                return None
-            if isinstance(v, dict):
-                return {k: conv(x) for k, x in v.items()}
-            if isinstance(v, (list, tuple)):
-                return [conv(x) for x in v]
-            if isinstance(v, (np.floating, np.integer, np.bool_)):
-                return v.item()
-            return v
-
         d = {k: getattr(self, k) for k in self.__dataclass_fields__
              if k not in ("segments", "resimulated_cycle")}
         d["segments"] = [dict(duration=s.duration, accel_start=s.accel_start,
@@ -89,34 +161,38 @@ class RampOptimum:
                               torque_driven=s.torque_driven, phase=s.phase)
                          for s in self.segments]
         d["wear_reduction"] = self.wear_reduction
-        return conv(d)
+        return _conv(d)
 
     def __str__(self) -> str:
         rs = self.resimulated or {}
         lines = [
-            f"optimal {self.phase} ramp ({len(self.accelerations)} segments, objective "
-            f"{self.objective}) on {self.grid[0]} x {self.grid[1]}",
+            f"optimal {self.phase} ramp ({len(self.durations)} pieces: {self.parametrisation}; "
+            f"objective {self.objective}) on {self.grid[0]} x {self.grid[1]}",
             f"  Ipopt: {self.ipopt_status}, {self.iterations} iterations, "
-            f"{self.cpu_time:.1f} s CPU, {self.wall_time:.1f} s wall",
+            f"{self.cpu_time:.1f} s CPU, {self.wall_time:.1f} s wall (start: {self.start_point})",
             f"  ramp time {self.ramp_time:.4g} s, torque limit {self.torque_limit:.4g} N m",
             f"  {'':26s}{'wear volume':>14s}",
             f"  {'optimum':26s}{self.wear_volume:14.4g} m^3",
             f"  {'linear ramp (baseline)':26s}{self.baseline_wear_volume:14.4g} m^3"
-            f"   ({100 * self.wear_reduction:+.1f} % avoided)",
+            f"   ({100 * self.wear_reduction:+.1f} % avoided; peak drive torque "
+            f"{self.baseline_max_drive_torque:.4g} N m)",
         ]
         if np.isfinite(self.fastest_ramp_wear_volume):
             lines.append(f"  {f'fastest ramp ({self.fastest_ramp_time:.3g} s)':26s}"
                          f"{self.fastest_ramp_wear_volume:14.4g} m^3")
         if rs:
             lines.append(f"  {'re-simulated optimum':26s}{rs.get('phase_wear_volume', np.nan):14.4g}"
-                         f" m^3   (rel. difference {rs.get('relative_difference', np.nan):.2e})")
-        lines.append("  accelerations [rad/s^2]: "
-                     + " ".join(f"{a:.4g}" for a in self.accelerations))
+                         f" m^3   (rel. difference {rs.get('relative_difference', np.nan):.2e}; "
+                         f"max drive torque {rs.get('max_drive_torque_resimulated', np.nan):.6g} "
+                         "N m)")
+        lines.append("  drive torques [N m]:     " + " ".join(f"{a:.4g}" for a in self.drive_torques))
+        lines.append("  durations [s]:           " + " ".join(f"{a:.4g}" for a in self.durations))
+        lines.append("  mean accel. [rad/s^2]:   " + " ".join(f"{a:.4g}" for a in self.accelerations))
         act = self.constraint_activity
-        lines.append(f"  active: torque limit at {act.get('torque_limit_active_samples', 0)} "
-                     f"samples (max drive torque {act.get('max_drive_torque', np.nan):.4g} N m), "
-                     f"acceleration bounds {act.get('accel_lower_active', [])} lower / "
-                     f"{act.get('accel_upper_active', [])} upper")
+        lines.append(f"  active: torque limit on pieces {act.get('torque_limit_active', [])}, "
+                     f"top speed at {act.get('top_speed_active_samples', 0)} samples, "
+                     f"standstill at {act.get('standstill_active_samples', 0)} samples, "
+                     f"shortest duration on pieces {act.get('duration_lower_active', [])}")
         return "\n".join(lines)
 
 
@@ -166,9 +242,8 @@ def check_feasible(problem, ramp_time: float, torque_limit: float, phase: str = 
 # the chain of integrators
 # ----------------------------------------------------------------------------------------------
 def _taus(n_out: int) -> np.ndarray:
-    """Output times τ_i = (i/n)² of a segment: clustered after the knot, where the acceleration
-    jumps and (first segment) the breakaway friction peaks, so the torque path constraint sees
-    the transient (equally spaced samples missed a 2.4 % overshoot at breakaway, measured)."""
+    """Output times τ_i = (i/n)² of a piece: clustered after the knot, where the torque jumps
+    and (first piece) the shaft breaks away and slides through the mixed regime."""
     return (np.arange(1, n_out + 1) / n_out) ** 2
 
 
@@ -195,29 +270,62 @@ def _friction(model, z):
 
 @dataclass
 class _Plan:
-    """What is integrated: blocks of ('opt', k, dt, phase) or ('fixed', Segment)."""
+    """What is integrated: blocks of ('opt', k, phase) or ('fixed', Segment)."""
 
     blocks: list
     n_opt: int
-    w_start: float  # ω at the start of the first optimised block (0 or ω_top)
+    ramp_times: dict  # phase → its ramp time [s]
+
+    def index(self, phase):
+        return [b[1] for b in self.blocks if b[0] == "opt" and b[2] == phase]
+
+    @property
+    def phases(self):
+        return [ph for ph in ("start-up", "stopping") if self.index(ph)]
 
 
-def _plan(problem, phase, K, ramp_time):
+def _plan(problem, phase, K, ramp_time=None):
     c = problem.cycle
-    blocks, k = [], 0
+    blocks, k, ramps = [], 0, {}
     if phase in ("start-up", "both"):
-        T = ramp_time if phase == "start-up" or ramp_time else c.ramp_up
+        ramps["start-up"] = c.ramp_up if ramp_time is None or phase == "both" else ramp_time
         for _ in range(K):
-            blocks.append(("opt", k, T / K, "start-up"))
+            blocks.append(("opt", k, "start-up"))
             k += 1
         if c.hold > 0:
             blocks.append(("fixed", Segment(c.hold, 0.0, phase="start-up")))
     if phase in ("stopping", "both"):
-        T = ramp_time if phase == "stopping" else c.ramp_down
+        ramps["stopping"] = c.ramp_down if ramp_time is None or phase == "both" else ramp_time
         for _ in range(K):
-            blocks.append(("opt", k, T / K, "stopping"))
+            blocks.append(("opt", k, "stopping"))
             k += 1
-    return _Plan(blocks, k, c.top_speed if phase == "stopping" else 0.0)
+    return _Plan(blocks, k, ramps)
+
+
+def _rest_segment(duration):
+    """The rest after an optimised stop: drive off (torque-driven, T = 0), so that a residual
+    speed left by the stop (within the solver tolerances) is braked by friction instead of being
+    held, as a prescribed-speed rest would hold it, sliding on the asperities."""
+    return Segment(duration, drive_torque=0.0, torque_driven=True, phase="stopping")
+
+
+def _piece_durations(plan, K, fast):
+    """Durations [s] of the pieces: equal, except that the interior knot nearest to the end of
+    the fastest ramp (t_fast after the start of a start-up, t_fast before the end of a stop) is
+    moved onto it, so that full torque until top speed (or from top speed to standstill) is
+    exactly one of the profiles: the time-optimal ramp is inside the feasible set."""
+    d = np.zeros(plan.n_opt)
+    for ph in plan.phases:
+        idx = plan.index(ph)
+        T_r = plan.ramp_times[ph]
+        knots = np.linspace(0.0, T_r, K + 1)
+        t_f = fast[ph][0]
+        if K >= 2 and np.isfinite(t_f) and t_f < T_r:
+            t_star = t_f if ph == "start-up" else T_r - t_f
+            j = 1 + int(np.argmin(np.abs(knots[1:-1] - t_star)))
+            knots[j] = t_star
+        d[idx] = np.diff(knots)
+    return d
 
 
 def _start_state(model, phase):
@@ -227,8 +335,9 @@ def _start_state(model, phase):
         return np.asarray(x).ravel(), np.asarray(z).ravel()
     c = model.problem.cycle
     F = _integrator(model, 10)
-    for seg in (Segment(c.ramp_up, c.top_speed / c.ramp_up), Segment(c.hold, 0.0)) if c.hold > 0 \
-            else (Segment(c.ramp_up, c.top_speed / c.ramp_up),):
+    segs = [Segment(c.ramp_up, c.top_speed / c.ramp_up)] + (
+        [Segment(c.hold, 0.0)] if c.hold > 0 else [])
+    for seg in segs:
         pv = model.parameters(duration=seg.duration, accel_start=seg.accel_start)
         with _quiet_stdout():
             r = F(x0=x, z0=z, p=pv)
@@ -236,70 +345,77 @@ def _start_state(model, phase):
     return np.asarray(x).ravel(), np.asarray(z).ravel()
 
 
-def _build_chain(model, plan, x0, z0, n, a_ref, objective):
-    """MX graph u → (wear [m³], max-depth field [m], drive torques [N m], sample times)."""
-    L, J = model.layout, model.problem.shaft.polar_inertia
-    u = ca.MX.sym("u", plan.n_opt)
-    a = u * a_ref
+def _with(pv, values):
+    """The parameter vector pv (numbers) with entries {index: MX} substituted."""
+    pv = ca.DM(pv)
+    parts, last = [], 0
+    for i in sorted(values):
+        parts += [pv[last:i], values[i]]
+        last = i + 1
+    parts.append(pv[last:])
+    return ca.vertcat(*parts)
+
+
+def _build_chain(model, plan, x0, z0, n):
+    """MX graph (T [N m], d [s]) → outputs of the chain (see ramp_chain)."""
+    L = model.layout
+    T = ca.MX.sym("T", plan.n_opt)
+    d = ca.MX.sym("d", plan.n_opt)
     F = _integrator(model, n)
     Ff = _integrator(model, 4)
     x, z = ca.DM(x0), ca.DM(z0)
-    wear = 0
-    depth = 0
-    torques, t_samples, t = [], [], 0.0
-    mf_prev = _friction(model, z)
-    iq = L.q_index("wear_volume")
+    wear, energy, depth = 0, 0, 0
+    speeds, frictions, t_samples, ends = [], [], [], {}
+    t = 0
+    iq, ie = L.q_index("wear_volume"), L.q_index("friction_energy")
+    pv_t = model.parameters(torque_driven=True)
+    i_d, i_T = L.p_index("duration"), L.p_index("drive_torque")
+    taus = ca.DM(_taus(n))
     for blk in plan.blocks:
         if blk[0] == "opt":
-            _, k, dt, _phase = blk
-            pv = ca.DM(model.parameters(duration=dt))
-            i0, i1 = L.p_index("accel_start"), L.p_index("accel_end")
-            p = ca.vertcat(pv[:i0], a[k], a[k], pv[i1 + 1:])
-            r = F(x0=x, z0=z, p=p)
-            mf = _friction(model, r["zf"])
-            # drive torque on both sides of every knot and at every output sample
-            torques += [J * a[k] + mf_prev, (J * a[k] + mf).T]
-            t_samples += [t] + list(t + dt * _taus(n))
-            t += dt
+            _, k, ph = blk
+            r = F(x0=x, z0=z, p=_with(pv_t, {i_d: d[k], i_T: T[k]}))
+            speeds.append(r["xf"][L.speed, :].T * model.speed_ref)
+            frictions.append(_friction(model, r["zf"]).T)
+            t_samples.append(t + d[k] * taus)
+            t = t + d[k]
+            ends[ph] = speeds[-1][-1]
         else:
             seg = blk[1]
-            p = ca.DM(model.parameters(duration=seg.duration, accel_start=seg.accel_start))
+            p = ca.DM(model.parameters(duration=seg.duration, accel_start=seg.accel_start,
+                                       drive_torque=seg.drive_torque,
+                                       torque_driven=seg.torque_driven))
             r = Ff(x0=x, z0=z, p=p)
-            mf = _friction(model, r["zf"])
-            t += seg.duration
+            t = t + seg.duration
         wear = wear + r["qf"][iq, -1]
-        if objective == "max_wear_depth":
-            depth = depth + r["qf"][L.wear_depth_q, -1]
+        energy = energy + r["qf"][ie, -1]
+        depth = depth + r["qf"][L.wear_depth_q, -1]
         x, z = r["xf"][:, -1], r["zf"][:, -1]
-        mf_prev = mf[-1]
-    tq = ca.vertcat(*torques)
-    outs = [wear, depth if objective == "max_wear_depth" else ca.MX(0), tq]
-    f = ca.Function("ramp_chain", [u], outs, ["u"], ["wear", "depth", "torque"],
-                    {"ad_weight": 0, "ad_weight_sp": 0})
-    return f, np.array(t_samples)
+    end = ca.vertcat(*[ends[ph] for ph in plan.phases])
+    outs = [wear, depth, energy, ca.vertcat(*speeds), ca.vertcat(*frictions), end,
+            ca.vertcat(*t_samples)]
+    names = ["wear", "depth", "energy", "speed", "friction", "end_speed", "t"]
+    return ca.Function("ramp_chain", [T, d], outs, ["T", "d"], names,
+                       {"ad_weight": 0, "ad_weight_sp": 0})
 
 
-def ramp_chain(model, segments, phase="start-up", ramp_time=None, samples_per_segment=5,
-               objective="wear_volume"):
-    """The chain optimise_ramp differentiates: (Function u → wear [m³], wear-depth field [m]
-    (zero unless objective "max_wear_depth"), drive torques [N m]; a_ref [rad/s²] with a = u·a_ref;
-    sample times [s]). For tests and studies (gradients: ``ca.jacobian`` of its outputs)."""
-    c = model.problem.cycle
-    T = (c.ramp_up if phase != "stopping" else c.ramp_down) if ramp_time is None else ramp_time
-    plan = _plan(model.problem, phase, int(segments), None if phase == "both" else T)
-    a_ref = np.array([c.top_speed / (blk[2] * segments) for blk in plan.blocks if blk[0] == "opt"])
+def ramp_chain(model, segments, phase="start-up", ramp_time=None, samples_per_segment=5):
+    """The chain optimise_ramp differentiates, for tests and studies.
+
+    Returns (Function (T [N m], d [s]) → wear [m³], wear-depth field [m], friction energy [J],
+    speeds [rad/s] and friction torques [N m] at every output sample, speed at the end of each
+    ramp [rad/s], sample times [s]; the plan's ramp times {phase: s}). Gradients: ``ca.jacobian``
+    of its outputs (forward IDAS sensitivities)."""
+    plan = _plan(model.problem, phase, int(segments), ramp_time)
     x0, z0 = _start_state(model, phase)
-    f, ts = _build_chain(model, plan, x0, z0, int(samples_per_segment), a_ref, objective)
-    return f, a_ref, ts
+    return _build_chain(model, plan, x0, z0, int(samples_per_segment)), plan.ramp_times
 
 
 # ----------------------------------------------------------------------------------------------
 # fastest ramp
 # ----------------------------------------------------------------------------------------------
-def fastest_ramp(model, torque_limit, phase="start-up", x0=None, z0=None, n=80):
-    """Duration [s] of full drive torque until top speed (start-up) or full braking torque until
-    standstill (stopping), from rest or (x0, z0): at every instant it maximises |dω/dt| for
-    J dω/dt = T − M_f with |T| ≤ T_max, the time-optimal ramp. Interpolated on n samples."""
+def _fastest(model, torque_limit, phase="start-up", x0=None, z0=None, n=80):
+    """(duration [s], friction torque at its end [N m]) of the fastest ramp, or (nan, nan)."""
     c, J = model.problem.cycle, model.problem.shaft.polar_inertia
     L = model.layout
     w_top = c.top_speed
@@ -307,26 +423,46 @@ def fastest_ramp(model, torque_limit, phase="start-up", x0=None, z0=None, n=80):
     if x0 is None:
         x0, z0 = rest_equilibrium(model)
     mu_wr = breakaway_torque(model.problem)
+    T_drive = torque_limit if up else -torque_limit
     T_guess = 1.5 * J * w_top / max(torque_limit - (mu_wr if up else -0.0), 1e-9 * torque_limit)
     F = _integrator(model, n)
-    for _ in range(6):
-        pv = model.parameters(duration=T_guess, drive_torque=torque_limit if up else -torque_limit,
-                              torque_driven=True)
+
+    def run(duration, F=F):
+        pv = model.parameters(duration=duration, drive_torque=T_drive, torque_driven=True)
         with _quiet_stdout():
             r = F(x0=x0, z0=z0, p=pv)
-        w = np.asarray(r["xf"])[L.speed, :] * model.speed_ref
-        tt = T_guess * _taus(n)
+        return (np.asarray(r["xf"])[L.speed, :] * model.speed_ref,
+                np.asarray(_friction(model, r["zf"])).ravel())
+
+    for _ in range(6):
+        w, mf = run(T_guess)
         hit = np.flatnonzero(w >= w_top) if up else np.flatnonzero(w <= 0)
         if hit.size:
             break
         T_guess *= 2
     else:
-        return np.nan
+        return np.nan, np.nan
+    tt = T_guess * _taus(n)
     i = hit[0]
     w_prev = (0.0 if up else w_top) if i == 0 else w[i - 1]
     t_prev = 0.0 if i == 0 else tt[i - 1]
     target = w_top if up else 0.0
-    return float(t_prev + (tt[i] - t_prev) * (target - w_prev) / (w[i] - w_prev))
+    t_f = float(t_prev + (tt[i] - t_prev) * (target - w_prev) / (w[i] - w_prev))
+    # one Newton step on ω(t_f) = target from an integration of exactly t_f (the interpolation
+    # between samples is off by the curvature of ω(t); measured 1e-4 s before, < 1e-7 s after)
+    for _ in range(2):
+        w, mf = run(t_f, _integrator(model, 4))
+        slope = (T_drive - mf[-1]) / J
+        t_f -= (w[-1] - target) / slope
+    return float(t_f), float(mf[-1])
+
+
+def fastest_ramp(model, torque_limit, phase="start-up", x0=None, z0=None, n=80):
+    """Duration [s] of full drive torque until top speed (start-up) or full braking torque until
+    standstill (stopping), from rest or (x0, z0): at every instant it maximises |dω/dt| for
+    J dω/dt = T − M_f with |T| ≤ T_max, the time-optimal ramp. Located on n samples, refined by
+    Newton steps on an integration of exactly that duration; nan if never reached."""
+    return _fastest(model, torque_limit, phase, x0, z0, n)[0]
 
 
 def fastest_cycle_segments(problem, t_fast, torque_limit, phase, ramp_time) -> tuple:
@@ -355,22 +491,128 @@ def fastest_cycle_segments(problem, t_fast, torque_limit, phase, ramp_time) -> t
 # ----------------------------------------------------------------------------------------------
 # the optimisation
 # ----------------------------------------------------------------------------------------------
+def _phase_quadratures(model, x0, z0, segs):
+    """Wear [m³], wear-depth field [m], friction energy [J], peak |drive torque| [N m] at the
+    integrator's output samples of prescribed-speed segments from (x0, z0) (the optimiser's
+    bookkeeping, for the baseline)."""
+    L, J = model.layout, model.problem.shaft.polar_inertia
+    F = _integrator(model, 8)
+    x, z = ca.DM(x0), ca.DM(z0)
+    q = np.zeros(L.n_q)
+    peak = 0.0
+    for seg in segs:
+        p = model.parameters(duration=seg.duration, accel_start=seg.accel_start,
+                             accel_end=seg.accel_end)
+        with _quiet_stdout():
+            r = F(x0=x, z0=z, p=p)
+        mf = np.asarray(_friction(model, r["zf"])).ravel()
+        a = seg.accel_start + (seg.accel_end - seg.accel_start) * _taus(8)
+        peak = max(peak, float(np.max(np.abs(J * a + mf))))
+        q += np.asarray(r["qf"])[:, -1]
+        x, z = r["xf"][:, -1], r["zf"][:, -1]
+    return (q[L.q_index("wear_volume")], q[L.wear_depth_q], q[L.q_index("friction_energy")],
+            peak)
+
+
+def _initial_guess(initial, plan, T_max, K):
+    """(torques [N m], durations [s]) from a RampOptimum or a (torques, durations) pair, the
+    durations rescaled to the plan's ramp times and the torques clipped to the limit."""
+    if isinstance(initial, RampOptimum):
+        tq, du = initial.drive_torques, initial.durations
+    elif isinstance(initial, dict):
+        tq, du = initial.get("drive_torques"), initial.get("durations")
+    else:
+        try:
+            tq, du = initial
+        except (TypeError, ValueError):
+            raise ValueError(f"initial = {initial!r}: expected a RampOptimum or a pair "
+                             "(drive torques [N m], durations [s])") from None
+    tq, du = np.asarray(tq, float).ravel(), np.asarray(du, float).ravel()
+    if tq.size != plan.n_opt or du.size != plan.n_opt:
+        raise ValueError(f"initial: {tq.size} torques and {du.size} durations, expected "
+                         f"{plan.n_opt} of each ({K} pieces per optimised ramp)")
+    if not (np.all(np.isfinite(tq)) and np.all(np.isfinite(du)) and np.all(du > 0)):
+        raise ValueError("initial: torques must be finite and durations positive")
+    for ph in plan.phases:
+        idx = plan.index(ph)
+        du[idx] *= plan.ramp_times[ph] / du[idx].sum()
+    return np.clip(tq, -T_max, T_max), du
+
+
+def _fastest_start(plan, K, T_max, fast, J, w_top, mu_wr, durations):
+    """The fastest ramp on the given pieces: full torque for t_fast, then the friction torque at
+    top speed, which about holds it (start-up); coasting, then full braking for t_fast at the
+    end (stopping). A piece that t_fast cuts gets the time-weighted mean of the two torques
+    (none does on the grid of _piece_durations). A single piece runs at about the constant
+    torque that reaches top speed in the ramp time."""
+    tq = np.zeros(plan.n_opt)
+    for ph in plan.phases:
+        idx = np.array(plan.index(ph))
+        T_r = plan.ramp_times[ph]
+        t_f, mf_top = fast[ph]
+        up = ph == "start-up"
+        T_full, T_rest = (T_max, mf_top) if up else (-T_max, mf_top)
+        if K == 1 or not np.isfinite(t_f):
+            tq[idx] = np.clip(J * w_top / T_r + 0.5 * mu_wr, 0, T_max) * (1 if up else -1)
+            continue
+        edges = np.r_[0.0, np.cumsum(durations[idx])]
+        a, b = (0.0, t_f) if up else (T_r - t_f, T_r)
+        frac = np.clip((np.minimum(edges[1:], b) - np.maximum(edges[:-1], a)) / np.diff(edges),
+                       0, 1)
+        tq[idx] = frac * T_full + (1 - frac) * T_rest
+    return tq, durations.copy()
+
+
+def _constant_start(plan, T_max, J, w_top, mu_wr, durations):
+    """All pieces at the constant torque J·ω/T plus about half the breakaway friction."""
+    tq = np.zeros(plan.n_opt)
+    for ph in plan.phases:
+        idx = plan.index(ph)
+        T_c = min(J * w_top / plan.ramp_times[ph] + 0.5 * mu_wr, T_max)
+        tq[idx] = T_c if ph == "start-up" else -T_c
+    return tq, durations.copy()
+
+
+def _collect_messages(fn):
+    @functools.wraps(fn)
+    def run(*args, **kwargs):
+        store = []
+        with _messages(store):
+            result = fn(*args, **kwargs)
+        if isinstance(result, RampOptimum):
+            object.__setattr__(result, "solver_messages", _message_summary(store))
+        return result
+    return run
+
+
+@_collect_messages
 def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torque_limit=None,
                   phase: str = "start-up", objective: str = "wear_volume", accel_bounds=None,
                   samples_per_segment: int = 5, ipopt_options=None, progress: bool = True,
                   initial=None, model: BearingModel | None = None, resimulate: bool = True,
-                  fastest: bool = True) -> RampOptimum:
-    """The piecewise-constant acceleration ramp of least wear under the drive's limits.
+                  fastest: bool = True, friction_energy_weight: float = 0.0,
+                  free_durations: bool = False) -> RampOptimum:
+    """The ramp of least wear under the drive's limits: ``segments`` pieces of constant drive
+    torque T_k per optimised ramp, of equal duration or, with ``free_durations``, of durations
+    d_k that are decision variables too (Σ d_k = ramp time; twice the sensitivity directions).
 
-    ``segments`` pieces of equal length on the ramp (``ramp_time``, default the problem's
-    ramp_up / ramp_down); ``torque_limit`` [N m] (default the problem's drive_torque_limit) bounds
-    the drive torque J·a + M_f at every output sample (``samples_per_segment`` per piece, plus
-    both sides of every knot); ``accel_bounds`` (lo, hi) in rad/s² (default: [0, T_max/J] for a
-    start-up, [−T_max/J, 0] for a stop); the speed is ≥ 0 at every knot and the ramp ends at top
-    speed (start-up) or standstill (stopping). ``phase`` "both" optimises the start-up and the stop
-    together (``segments`` each, their own ramp times from the problem). ``objective`` is
-    "wear_volume" (Archard volume of the optimised phase) or "max_wear_depth" (its deepest cell).
-    ``initial``: scaled start point u (a/a_lin), e.g. a previous optimum (warm start).
+    ``torque_limit`` [N m] (default the problem's drive_torque_limit) bounds the torques,
+    0 ≤ T_k ≤ T_max on a start-up (the drive drives) and −T_max ≤ T_k ≤ 0 on a stop (it brakes
+    or lets the shaft coast), so the drive torque J·dω/dt + M_f = T_k is within the limit at
+    every instant of the trajectory. The ramp
+    ends at top speed (start-up) or standstill (stopping) at exactly ``ramp_time`` (default the
+    problem's ramp_up / ramp_down), and 0 ≤ ω ≤ ω_top at every output sample
+    (``samples_per_segment`` per piece, clustered after the knots: no reversal, no overspeed).
+    ``accel_bounds`` (lo, hi) in rad/s² optionally bounds dω/dt = (T_k − M_f)/J at the samples.
+    ``phase`` "both" optimises the start-up and the stop together (``segments`` each, the
+    problem's ramp times). ``objective`` "wear_volume" (Archard volume of the optimised phase)
+    or "max_wear_depth" (its deepest cell); ``friction_energy_weight`` w adds w·E_f/E_f,lin (the
+    friction energy of the phase relative to the linear ramp's) to the objective.
+
+    Start point: the fastest ramp expressed in this parametrisation (full torque for the
+    fastest-ramp time), a constant-torque ramp, and ``initial`` (a previous RampOptimum or a pair
+    (torques [N m], durations [s]); a warm start) are evaluated; Ipopt starts from the one with
+    the least objective among those that meet the end-speed constraint best.
 
     Infeasible requests raise ValueError before Ipopt (see :func:`check_feasible`).
     """
@@ -379,10 +621,17 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
         raise ValueError(f"phase = {phase!r}: must be one of {', '.join(PHASES)}")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective = {objective!r}: must be one of {', '.join(OBJECTIVES)}")
-    if int(segments) != segments or segments < 1:
+    if isinstance(segments, bool) or not isinstance(segments, (int, np.integer, float)) or \
+            int(segments) != segments or segments < 1:
         raise ValueError(f"segments = {segments!r}: must be a whole number >= 1")
-    if int(samples_per_segment) != samples_per_segment or samples_per_segment < 1:
-        raise ValueError(f"samples_per_segment = {samples_per_segment!r}: must be >= 1")
+    if isinstance(samples_per_segment, bool) or int(samples_per_segment) != samples_per_segment \
+            or samples_per_segment < 1:
+        raise ValueError(f"samples_per_segment = {samples_per_segment!r}: must be a whole "
+                         "number >= 1")
+    wE = float(friction_energy_weight)
+    if not np.isfinite(wE) or wE < 0:
+        raise ValueError(f"friction_energy_weight = {friction_energy_weight!r}: must be a "
+                         "finite number >= 0")
     K, n = int(segments), int(samples_per_segment)
     c = problem.cycle
     J, w_top = problem.shaft.polar_inertia, c.top_speed
@@ -392,190 +641,265 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
                          "used; set them in the problem (or optimise the phases separately)")
     T_ramp = (c.ramp_up if phase != "stopping" else c.ramp_down) if ramp_time is None \
         else float(ramp_time)
-    ramps = {"start-up": c.ramp_up if phase == "both" else T_ramp,
-             "stopping": c.ramp_down if phase == "both" else T_ramp}
-    for ph in (("start-up", "stopping") if phase == "both" else (phase,)):
-        if ramps[ph] <= 0:
-            raise ValueError(f"ramp_time = {ramps[ph]!r} s: the {ph} ramp must last > 0 s")
-        check_feasible(problem, ramps[ph], T_max, ph)
+    plan = _plan(problem, phase, K, None if phase == "both" else T_ramp)
+    for ph in plan.phases:
+        if not np.isfinite(plan.ramp_times[ph]) or plan.ramp_times[ph] <= 0:
+            raise ValueError(f"ramp_time = {plan.ramp_times[ph]!r} s: the {ph} ramp must last "
+                             "a positive time")
+        check_feasible(problem, plan.ramp_times[ph], T_max, ph)
     a_max = T_max / J
-    if accel_bounds is None:
-        bounds = {"start-up": (0.0, a_max), "stopping": (-a_max, 0.0)}
-    else:
-        lo, hi = (float(v) for v in accel_bounds)
+    if accel_bounds is not None:
+        try:
+            lo, hi = (float(v) for v in accel_bounds)
+        except (TypeError, ValueError):
+            raise ValueError(f"accel_bounds = {accel_bounds!r}: expected (lower, upper) in "
+                             "rad/s^2") from None
         if not lo < hi:
             raise ValueError(f"accel_bounds = {accel_bounds!r}: need lower < upper (rad/s^2)")
-        bounds = {"start-up": (lo, hi), "stopping": (lo, hi)}
-    for ph in (("start-up", "stopping") if phase == "both" else (phase,)):
-        lo, hi = bounds[ph]
-        need = w_top / ramps[ph]
-        if ph == "start-up" and hi < need:
-            raise ValueError(f"accel_bounds = {accel_bounds!r}: upper bound {hi:.4g} rad/s^2 "
-                             f"cannot reach {w_top:.4g} rad/s in {ramps[ph]:.4g} s; the "
-                             f"smallest feasible upper bound is {need:.4g} rad/s^2")
-        if ph == "stopping" and lo > -need:
-            raise ValueError(f"accel_bounds = {accel_bounds!r}: lower bound {lo:.4g} rad/s^2 "
-                             f"cannot stop from {w_top:.4g} rad/s in {ramps[ph]:.4g} s; the "
-                             f"largest feasible lower bound is {-need:.4g} rad/s^2")
+        for ph in plan.phases:
+            need = w_top / plan.ramp_times[ph]
+            if ph == "start-up" and hi < need:
+                raise ValueError(f"accel_bounds = {accel_bounds!r}: upper bound {hi:.4g} rad/s^2 "
+                                 f"cannot reach {w_top:.4g} rad/s in {plan.ramp_times[ph]:.4g} "
+                                 f"s; the smallest feasible upper bound is {need:.4g} rad/s^2")
+            if ph == "stopping" and lo > -need:
+                raise ValueError(f"accel_bounds = {accel_bounds!r}: lower bound {lo:.4g} rad/s^2 "
+                                 f"cannot stop from {w_top:.4g} rad/s in {plan.ramp_times[ph]:.4g}"
+                                 f" s; the largest feasible lower bound is {-need:.4g} rad/s^2")
+    if initial is not None:
+        _initial_guess(initial, plan, T_max, K)  # shape and value checks before any work
 
     if model is None:
         model = BearingModel(problem, grid)
     out = sys.stdout if progress else None
     say = (lambda *m: print(*m, file=out, flush=True)) if progress else (lambda *m: None)
-
-    # the plan: ramps and their scaled variables
-    c_up = _plan(problem, phase, K, T_ramp if phase != "both" else None)
-    plan = c_up
-    a_lin = np.array([(w_top if blk[3] == "start-up" else -w_top) / (blk[2] * K)
-                      for blk in plan.blocks if blk[0] == "opt"])
-    a_ref = np.abs(a_lin)
+    mu_wr = breakaway_torque(problem)
     x0, z0 = _start_state(model, phase)
 
-    # fastest ramp (full torque) from the same start: the real minimum ramp time
-    t_fast, w_fast = np.nan, np.nan
-    if fastest and phase != "both":
-        say(f"fastest ramp (full {T_max:.4g} N m) ...")
-        t_fast = fastest_ramp(model, T_max, phase, x0, z0)
-        if np.isfinite(t_fast) and T_ramp < t_fast * (1 - 1e-3):
+    # fastest ramp (full torque) of each optimised phase: the real minimum ramp time
+    fast = {}
+    for ph in plan.phases:
+        if ph == "start-up" or phase == "stopping":
+            xs, zs = (x0, z0)
+        else:
+            xs, zs = _start_state(model, "stopping")
+        say(f"fastest {ph} ramp (full {T_max:.4g} N m) ...")
+        t_f, mf_end = _fastest(model, T_max, ph, xs, zs)
+        # (duration, friction torque at top speed: at the end of a start-up, at a stop's start)
+        fast[ph] = (t_f, mf_end if ph == "start-up" else
+                    float(np.asarray(_friction(model, ca.DM(zs))).ravel()[0]))
+        T_r = plan.ramp_times[ph]
+        # t_fast comes from an integration at the problem's rtol (1e-4): 1e-4 relative is the
+        # resolution of that duration
+        if np.isfinite(t_f) and T_r < t_f * (1 - 1e-4):
             raise ValueError(
-                f"ramp_time = {T_ramp:.4g} s: too short for torque_limit = {T_max:.4g} N m; "
-                f"the fastest {phase} ramp (full torque throughout) takes {t_fast:.4g} s, the "
-                f"smallest feasible ramp time (piecewise-constant ramps need a little more)")
+                f"ramp_time = {T_r:.4g} s: too short for torque_limit = {T_max:.4g} N m; "
+                f"the fastest {ph} ramp (full torque throughout) takes {t_f:.4g} s, the "
+                f"smallest feasible ramp time")
+    t_fast = fast[phase][0] if phase != "both" else np.nan
 
-    t_build = time.perf_counter()
-    chain, t_samples = _build_chain(model, plan, x0, z0, n, a_ref, objective)
-    # baseline: the linear ramp(s), the same chain at u = ±1
-    u_lin = a_lin / a_ref
-    with _quiet_stdout():
-        base = chain(u_lin)
-    base_wear = float(base[0])
-    base_depth = float(np.max(np.asarray(base[1]))) if objective == "max_wear_depth" else np.nan
-    base_obj = base_wear if objective == "wear_volume" else base_depth
+    # baseline: the linear ramp(s), prescribed speed, the optimiser's bookkeeping
+    lin_segs = []
+    for blk in plan.blocks:
+        if blk[0] == "opt":
+            ph = blk[2]
+            T_r = plan.ramp_times[ph]
+            a = (w_top if ph == "start-up" else -w_top) / T_r
+            lin_segs.append(Segment(T_r / K, a, phase=ph))
+        else:
+            lin_segs.append(blk[1])
+    base_wear, base_depth, base_E, base_peak = _phase_quadratures(model, x0, z0, lin_segs)
+    base_obj = base_wear if objective == "wear_volume" else float(np.max(base_depth))
     if not base_obj > 0:
         raise ValueError(f"objective {objective}: the linear ramp wears nothing ({base_obj!r}); "
                          "nothing to optimise (smooth surfaces or archard_coefficient = 0?)")
-    say(f"linear ramp: wear {base_wear:.4g} m^3")
+    say(f"linear ramp: wear {base_wear:.4g} m^3, peak drive torque {base_peak:.4g} N m")
 
-    # NLP: x = [u; s], f = s, g = [objective slack(s); ramp end; speed at knots; torques]
-    u = ca.MX.sym("u", plan.n_opt)
+    t_build = time.perf_counter()
+    chain = _build_chain(model, plan, x0, z0, n)
+    d_ref = _piece_durations(plan, K, fast)
+    # NLP: x = [τ; v; s] with T = τ T_max, d = v d_ref (v only with free durations); f = s
+    nv = plan.n_opt if free_durations else 0
+    tau = ca.MX.sym("tau", plan.n_opt)
+    v = ca.MX.sym("v", nv)
     s = ca.MX.sym("s")
-    wear, depth, tq = chain(u)
-    opt_blocks = [blk for blk in plan.blocks if blk[0] == "opt"]
-    dts = np.array([blk[2] for blk in opt_blocks])
+    o = chain(tau * T_max, v * d_ref if free_durations else ca.DM(d_ref))
+    wear, depth, energy, speed, fric = o[0], o[1], o[2], o[3], o[4]
     g, lbg, ubg, names = [], [], [], []
+    eterm = wE * energy / base_E if wE > 0 else 0
+    # the objective rows are divided by the objective at the start point (an NLP parameter), so
+    # that s ~ 1 there: a stop's wear can be 1e-5 of the linear ramp's
+    scale = ca.MX.sym("scale")
     if objective == "wear_volume":
-        g.append(wear / base_wear - s)
+        g.append((wear / base_wear + eterm) / scale - s)
         lbg.append([0.0])
         ubg.append([0.0])
         names += ["objective"]
     else:
         nc = model.grid.n_cells
-        g.append(depth / base_depth - s)
+        g.append((depth / base_obj + eterm) / scale - s)
         lbg.append(np.full(nc, -np.inf))
         ubg.append(np.zeros(nc))
         names += ["objective"] * nc
-    # speeds at the knots (linear in u): ω_k = ω_start + Σ a_j Δt_j within each ramp
-    for ph in ("start-up", "stopping"):
-        idx = [i for i, blk in enumerate(opt_blocks) if blk[3] == ph]
-        if not idx:
-            continue
-        w0 = 0.0 if ph == "start-up" else w_top
-        wk = w0 + ca.cumsum(u[idx] * a_ref[idx] * dts[idx])
-        g.append((wk[-1] - (w_top if ph == "start-up" else 0.0)) / w_top)
+    end_rows, last_samples = [], []
+    for j, ph in enumerate(plan.phases):
+        idx = plan.index(ph)
+        if free_durations:
+            g.append(ca.sum1(v[idx] * d_ref[idx]) / plan.ramp_times[ph] - 1)
+            lbg.append([0.0])
+            ubg.append([0.0])
+            names += [f"{ph} duration"]
+        g.append((o[5][j] - (w_top if ph == "start-up" else 0.0)) / w_top)
+        end_rows.append(len(names))
         lbg.append([0.0])
         ubg.append([0.0])
         names += [f"{ph} end speed"]
-        if len(idx) > 1:
-            g.append(wk[:-1] / w_top)
-            lbg.append(np.zeros(len(idx) - 1))
-            ubg.append(np.full(len(idx) - 1, np.inf))
-            names += [f"{ph} speed >= 0"] * (len(idx) - 1)
-    g.append(tq / T_max)
-    lbg.append(np.full(tq.numel(), -1.0))
-    ubg.append(np.full(tq.numel(), 1.0))
-    names += ["torque"] * tq.numel()
+        last_samples.append(idx[-1] * n + n - 1)
+    keep = np.setdiff1d(np.arange(plan.n_opt * n), last_samples)
+    g.append(speed[keep] / w_top)
+    lbg.append(np.zeros(keep.size))
+    ubg.append(np.ones(keep.size))
+    row_speed = len(names)
+    names += ["speed"] * keep.size
+    if accel_bounds is not None:
+        piece = np.repeat(np.arange(plan.n_opt), n)
+        acc = (tau[piece] * T_max - fric) / J
+        g.append(acc / a_max)
+        lbg.append(np.full(piece.size, lo / a_max))
+        ubg.append(np.full(piece.size, hi / a_max))
+        names += ["acceleration"] * piece.size
     G = ca.vertcat(*g)
-    lbg, ubg = np.concatenate([np.ravel(v) for v in lbg]), np.concatenate([np.ravel(v) for v in ubg])
-    lbu = np.array([bounds[blk[3]][0] for blk in opt_blocks]) / a_ref
-    ubu = np.array([bounds[blk[3]][1] for blk in opt_blocks]) / a_ref
+    lbg, ubg = np.concatenate([np.ravel(q) for q in lbg]), np.concatenate([np.ravel(q) for q in ubg])
+    up = np.array([b[2] == "start-up" for b in plan.blocks if b[0] == "opt"])
+    lbx = np.r_[np.where(up, 0.0, -1.0), np.full(nv, MIN_DURATION), -np.inf]
+    ubx = np.r_[np.full(plan.n_opt, 1.0), np.full(nv, float(K)), np.inf]
+    # Stopping: the objective is an integral computed at the problem's rtol (1e-4), so it and
+    # its gradient are resolved to ~1e-4 relative and no better: an iterate whose objective
+    # changes by < 1e-4 over two iterations while the end speed is met to 1e-5 of ω_top (the
+    # re-simulation reproduces it to ~5e-6) is as good as the model can tell ("acceptable");
+    # a tight tol for the rare clean convergence.
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.tol": 1e-6,
-            "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 3, "ipopt.max_iter": 60,
+            "ipopt.acceptable_tol": 1e-2, "ipopt.acceptable_iter": 2,
+            "ipopt.acceptable_obj_change_tol": 1e-4, "ipopt.acceptable_constr_viol_tol": 1e-5,
+            "ipopt.max_iter": 40,
             "ipopt.print_level": 5 if progress else 0, "print_time": bool(progress),
             "ipopt.sb": "yes", "ipopt.nlp_scaling_method": "none"}
-    for k_, v in (ipopt_options or {}).items():
-        opts[k_ if k_.startswith("ipopt.") or k_ in ("print_time",) else f"ipopt.{k_}"] = v
-    history = []
-
-    solver = ca.nlpsol("ramp", "ipopt", {"x": ca.vertcat(u, s), "f": s, "g": G}, opts)
+    # (Ipopt's default bound_push 1e-2 and mu_init 0.1 are kept: starting 1e-6 from the torque
+    # bound made the bound multipliers blow up, 15 iterations wandering vs 7, measured on 12x4)
+    for k_, val in (ipopt_options or {}).items():
+        opts[k_ if k_.startswith("ipopt.") or k_ in ("print_time",) else f"ipopt.{k_}"] = val
+    solver = ca.nlpsol("ramp", "ipopt", {"x": ca.vertcat(tau, v, s), "p": scale, "f": s,
+                                         "g": G}, opts)
+    ev = ca.Function("ramp_g", [ca.vertcat(tau, v, s), scale], [G])
     build_time = time.perf_counter() - t_build
-    if initial is None:
-        u0 = np.clip(u_lin, lbu, ubu)
-    else:
-        u0 = np.clip(np.asarray(initial, float).ravel(), lbu, ubu)
-        if u0.size != plan.n_opt:
-            raise ValueError(f"initial: {u0.size} values, expected {plan.n_opt} (scaled "
-                             "accelerations a/a_lin, one per segment)")
-    s0 = 1.0
-    say(f"Ipopt: {plan.n_opt} accelerations, {G.numel()} constraints "
-        f"({tq.numel()} drive-torque samples), forward IDAS sensitivities")
+
+    # start points
+    cands = {"fastest ramp": _fastest_start(plan, K, T_max, fast, J, w_top, mu_wr, d_ref),
+             "constant torque": _constant_start(plan, T_max, J, w_top, mu_wr, d_ref)}
+    if initial is not None:
+        cands["initial"] = _initial_guess(initial, plan, T_max, K)
+    scored = []
+    for name, (tq0, du0) in cands.items():
+        x_0 = np.r_[np.clip(tq0 / T_max, lbx[:plan.n_opt], ubx[:plan.n_opt]),
+                    (du0 / d_ref)[:nv], 0.0]
+        with _quiet_stdout():
+            g0 = np.asarray(ev(x_0, 1.0)).ravel()
+        s0 = float(np.max(g0[: names.count("objective")]))  # the objective rows at s = 0
+        x_0[-1] = s0
+        with _quiet_stdout():
+            g0 = np.asarray(ev(x_0, 1.0)).ravel()
+        viol = float(np.max(np.maximum(g0 - ubg, lbg - g0)))
+        scored.append((round(viol, 3), s0, name, x_0, viol))
+        say(f"start point '{name}': objective {s0:.4g} (linear ramp 1), constraint violation "
+            f"{viol:.2e}")
+    scored.sort(key=lambda r: (r[0], r[1]))
+    start_name, x_start, start_viol = scored[0][2], scored[0][3].copy(), scored[0][4]
+    obj_scale = max(float(x_start[-1]), 1e-300)
+    x_start[-1] = 1.0
+    say(f"Ipopt: {plan.n_opt} drive torques + {nv} durations, {G.numel()} constraints "
+        f"({keep.size} speed samples), forward IDAS sensitivities, start: {start_name}")
     cpu1, wall1 = time.process_time(), time.perf_counter()
-    sol = solver(x0=np.r_[u0, s0], lbx=np.r_[lbu, -np.inf], ubx=np.r_[ubu, np.inf],
-                 lbg=lbg, ubg=ubg)
+    sol = solver(x0=x_start, p=obj_scale, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     cpu_solve, wall_solve = time.process_time() - cpu1, time.perf_counter() - wall1
     st = solver.stats()
     status = st.get("return_status", "unknown")
     iters = int(st.get("iter_count", -1))
     hist = st.get("iterations", {}) or {}
-    if hist:
-        history = [dict(objective=float(o), inf_pr=float(p)) for o, p in
-                   zip(hist.get("obj", []), hist.get("inf_pr", []))]
-    uopt = np.asarray(sol["x"]).ravel()[: plan.n_opt]
+    history = [dict(objective=float(a), inf_pr=float(b)) for a, b in
+               zip(hist.get("obj", []), hist.get("inf_pr", []))] if hist else []
+    xopt = np.asarray(sol["x"]).ravel()
     gopt = np.asarray(sol["g"]).ravel()
-    if status in ("Infeasible_Problem_Detected", "Restoration_Failed") and \
-            np.max(np.maximum(gopt - ubg, lbg - gopt)) > 1e-4:
+    viol = float(np.max(np.maximum(gopt - ubg, lbg - gopt)))
+    # The start point is usually the fastest ramp, close to optimal already; where the objective
+    # is at the integrator's noise level (a stop wears ~1e-5 of a start) Ipopt can end on a worse
+    # point. Keep the start then, if it meets the constraints as well as Ipopt's point does
+    # (up to the 1e-5 that the end speed is resolved to, see the acceptable_constr_viol_tol).
+    if xopt[-1] > 1.0 and start_viol <= max(viol, 1e-5):
+        say(f"Ipopt ended at objective {xopt[-1]:.4g} x the start point's: keeping the start")
+        xopt = x_start.copy()
+        with _quiet_stdout():
+            gopt = np.asarray(ev(xopt, obj_scale)).ravel()
+        viol = float(np.max(np.maximum(gopt - ubg, lbg - gopt)))
+        start_name += " (kept: Ipopt did not improve on it)"
+    if status not in USABLE and viol > 1e-4:
         raise ValueError(
-            f"torque_limit = {T_max:.4g} N m with ramp_time = {T_ramp:.4g} s and {K} "
-            f"piecewise-constant segments: Ipopt found no feasible ramp ({status}); the fastest "
-            f"ramp under this limit takes {t_fast:.4g} s: lengthen the ramp, raise the limit or "
-            "use more segments")
+            f"torque_limit = {T_max:.4g} N m with ramp_time = {T_ramp:.4g} s and {K} pieces: "
+            f"Ipopt found no feasible ramp ({status}, constraint violation {viol:.2e}); the "
+            f"fastest ramp under this limit takes {t_fast:.4g} s: lengthen the ramp or raise "
+            "the limit")
+    # Ipopt relaxes bounds by 1e-8 (bound_relax_factor): put the torques back on their bounds
+    xopt[: plan.n_opt] = np.clip(xopt[: plan.n_opt], lbx[: plan.n_opt], ubx[: plan.n_opt])
+    tq_opt = xopt[: plan.n_opt] * T_max
+    du_opt = xopt[plan.n_opt: plan.n_opt + nv] * d_ref if free_durations else d_ref.copy()
     with _quiet_stdout():
-        wear_o, depth_o, tq_o = (np.asarray(v) for v in chain(uopt))
-    wear_opt = float(wear_o.ravel()[0])
+        r = [np.asarray(q) for q in chain(tq_opt, du_opt)]
+    wear_opt, depth_o, E_opt = float(r[0].ravel()[0]), r[1].ravel(), float(r[2].ravel()[0])
+    w_s, t_s = r[3].ravel(), r[6].ravel()
     obj_opt = wear_opt if objective == "wear_volume" else float(depth_o.max())
-    accel = uopt * a_ref
-    torque = tq_o.ravel()
 
-    # activity
-    tq_scaled = torque / T_max
-    act_t = np.flatnonzero(np.abs(tq_scaled) >= 1 - ACTIVE_TOL)
-    activity = {
-        "torque_limit_active_samples": int(act_t.size),
-        "torque_limit_active_times": t_samples[act_t].tolist(),
-        "max_drive_torque": float(torque.max()),
-        "min_drive_torque": float(torque.min()),
-        "accel_lower_active": np.flatnonzero(uopt - lbu <= ACTIVE_TOL * np.maximum(1, abs(lbu))).tolist(),
-        "accel_upper_active": np.flatnonzero(ubu - uopt <= ACTIVE_TOL * np.maximum(1, abs(ubu))).tolist(),
-        "multipliers_torque": np.asarray(sol["lam_g"]).ravel()[-tq.numel():].tolist(),
-    }
-    # knots and speeds per ramp
-    times, speeds = [], []
-    for ph in ("start-up", "stopping"):
-        idx = [i for i, blk in enumerate(opt_blocks) if blk[3] == ph]
-        if idx:
-            times.append(np.r_[0, np.cumsum(dts[idx])])
-            w0 = 0.0 if ph == "start-up" else w_top
-            speeds.append(w0 + np.r_[0, np.cumsum(accel[idx] * dts[idx])])
+    # knots and speeds per ramp; mean accelerations
+    times, speeds, accel = [], [], np.zeros(plan.n_opt)
+    for ph in plan.phases:
+        idx = plan.index(ph)
+        times.append(np.r_[0, np.cumsum(du_opt[idx])])
+        w_knots = np.r_[0.0 if ph == "start-up" else w_top, w_s[np.array(idx) * n + n - 1]]
+        speeds.append(w_knots)
+        accel[idx] = np.diff(w_knots) / du_opt[idx]
     times, speeds = np.concatenate(times), np.concatenate(speeds)
-    segs = cycle_segments(problem, accel, phase, dts)
+    tq_s = np.repeat(tq_opt, n)
+    ws = gopt[row_speed: row_speed + keep.size]
+    activity = {
+        "torque_limit_active": np.flatnonzero(np.abs(tq_opt) >= T_max * (1 - ACTIVE_TOL)).tolist(),
+        "torque_limit_active_samples": int(np.sum(np.abs(tq_s) >= T_max * (1 - ACTIVE_TOL))),
+        "max_drive_torque": float(np.max(tq_opt)),
+        "min_drive_torque": float(np.min(tq_opt)),
+        "duration_lower_active": np.flatnonzero(
+            xopt[plan.n_opt: plan.n_opt + nv] <= MIN_DURATION * (1 + 10 * ACTIVE_TOL)).tolist(),
+        "top_speed_active_samples": int(np.sum(ws >= 1 - ACTIVE_TOL)),
+        "standstill_active_samples": int(np.sum(ws <= ACTIVE_TOL)),
+        "multipliers_torque": np.asarray(sol["lam_x"]).ravel()[: plan.n_opt].tolist(),
+        "max_constraint_violation": viol,
+    }
+    if accel_bounds is not None:
+        ga = gopt[row_speed + keep.size:]
+        activity["accel_lower_active_samples"] = int(np.sum(ga <= lo / a_max + ACTIVE_TOL))
+        activity["accel_upper_active_samples"] = int(np.sum(ga >= hi / a_max - ACTIVE_TOL))
+    segs = cycle_segments(problem, accel, phase, du_opt, drive_torques=tq_opt)
     result = RampOptimum(
         phase=phase, objective=objective, accelerations=accel, times=times,
-        speed_profile=speeds, wear_volume=wear_opt, baseline_wear_volume=base_wear,
-        fastest_ramp_wear_volume=w_fast, fastest_ramp_time=t_fast, objective_value=obj_opt,
+        speed_profile=speeds, wear_volume=wear_opt, baseline_wear_volume=float(base_wear),
+        fastest_ramp_wear_volume=np.nan, fastest_ramp_time=t_fast, objective_value=obj_opt,
         baseline_objective_value=base_obj, constraint_activity=activity, ipopt_status=status,
         iterations=iters, cpu_time=cpu_solve, wall_time=wall_solve, torque_limit=T_max,
-        ramp_time=T_ramp, sample_times=t_samples, drive_torque=torque, segments=segs,
-        history=history, grid=(model.grid.circumferential, model.grid.axial))
-    if fastest and np.isfinite(t_fast):
+        ramp_time=T_ramp, sample_times=t_s, drive_torque=tq_s, segments=segs,
+        history=history, grid=(model.grid.circumferential, model.grid.axial),
+        drive_torques=tq_opt, durations=du_opt, speed_samples=w_s, friction_energy=E_opt,
+        baseline_friction_energy=float(base_E), baseline_max_drive_torque=float(base_peak),
+        start_point=start_name,
+        parametrisation="piecewise-constant drive torque, "
+                        + ("free durations" if free_durations else
+                           "equal durations with a knot at the end of the fastest ramp"))
+    if fastest and phase != "both" and np.isfinite(t_fast):
         say("fastest ramp: simulate_cycle ...")
         fres = simulate_cycle(problem, model=model, segments=fastest_cycle_segments(
             problem, t_fast, T_max, phase, T_ramp))
@@ -590,45 +914,82 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
     return result
 
 
-def cycle_segments(problem, accelerations, phase, dts) -> tuple:
-    """The whole cycle as Segments: optimised ramp(s), the problem's other parts."""
+def cycle_segments(problem, accelerations, phase, dts, drive_torques=None) -> tuple:
+    """The whole cycle as Segments: optimised ramp(s), the problem's other parts. With
+    ``drive_torques`` [N m] the ramp pieces are torque-driven (the optimiser's profile), else
+    pieces of constant acceleration."""
     c = problem.cycle
     acc = list(np.asarray(accelerations, float))
     dts = list(dts)
+    tqs = None if drive_torques is None else list(np.asarray(drive_torques, float))
+
+    def piece(i, ph):
+        if tqs is None:
+            return Segment(dts[i], acc[i], phase=ph)
+        return Segment(dts[i], drive_torque=tqs[i], torque_driven=True, phase=ph)
+
     segs = []
+    K = len(acc) if phase != "both" else len(acc) // 2
     if phase in ("start-up", "both"):
-        K = len(acc) if phase == "start-up" else len(acc) // 2
-        segs += [Segment(dts[i], acc[i], phase="start-up") for i in range(K)]
-        acc, dts = acc[K:], dts[K:]
+        segs += [piece(i, "start-up") for i in range(K)]
     else:
         segs.append(Segment(c.ramp_up, c.top_speed / c.ramp_up, phase="start-up"))
     if c.hold > 0:
         segs.append(Segment(c.hold, 0.0, phase="start-up"))
     if phase in ("stopping", "both"):
-        segs += [Segment(dt, a, phase="stopping") for dt, a in zip(dts, acc)]
+        off = K if phase == "both" else 0
+        segs += [piece(off + i, "stopping") for i in range(K)]
     else:
         segs.append(Segment(c.ramp_down, -c.top_speed / c.ramp_down, phase="stopping"))
     if c.rest > 0:
-        segs.append(Segment(c.rest, 0.0, phase="stopping"))
+        stop_driven = tqs is not None and phase in ("stopping", "both")
+        segs.append(_rest_segment(c.rest) if stop_driven else Segment(c.rest, 0.0,
+                                                                      phase="stopping"))
     return tuple(segs)
+
+
+def _phase_wear(summary, phase):
+    return float(summary["wear_volume_start_up" if phase == "start-up" else
+                         "wear_volume_stopping" if phase == "stopping" else "wear_volume"])
+
+
+def _ramp_windows(problem, segments, phase):
+    """(start, end) times [s] of the optimised ramp(s) in a cycle of Segments."""
+    wins, t = [], 0.0
+    cur = None
+    for seg in segments:
+        if seg.torque_driven and (phase == "both" or seg.phase == phase):
+            if cur is None or cur[2] != seg.phase:
+                cur = [t, t, seg.phase]
+                wins.append(cur)
+            cur[1] = t + seg.duration
+        t += seg.duration
+    return [(a, b, ph) for a, b, ph in wins]
 
 
 def resimulate_optimum(problem, opt: RampOptimum, model=None, keep=False):
     """simulate_cycle of the optimal cycle, independently of the optimiser's chain: its summary
-    with ``phase_wear_volume`` and ``relative_difference`` to the optimiser's wear (and the
-    CycleResult too if ``keep``)."""
+    with ``phase_wear_volume``, ``relative_difference`` to the optimiser's wear, the peak
+    |drive torque| over the optimised ramp(s) (``max_drive_torque_resimulated``, on
+    simulate_cycle's own samples) and over the whole cycle, the speed range over the ramp(s) and
+    the speed at each ramp's end (and the CycleResult too if ``keep``)."""
     res = simulate_cycle(problem, model=model, segments=opt.segments,
                          grid=None if model is not None else opt.grid)
     s = dict(res.summary)
-    if opt.phase == "start-up":
-        w = s["wear_volume_start_up"]
-    elif opt.phase == "stopping":
-        w = s["wear_volume_stopping"]
-    else:
-        w = s["wear_volume"]
-    s["phase_wear_volume"] = float(w)
+    w = _phase_wear(s, opt.phase)
+    s["phase_wear_volume"] = w
     s["relative_difference"] = float((w - opt.wear_volume) / opt.wear_volume)
-    s["max_drive_torque_resimulated"] = float(np.max(np.abs(res.drive_torque)))
+    w_rad = res.speed_rpm * np.pi / 30
+    sel = np.zeros(res.t.size, bool)
+    ends = {}
+    for a, b, ph in _ramp_windows(problem, opt.segments, opt.phase):
+        sel |= (res.t >= a) & (res.t <= b)
+        ends[ph] = float(np.interp(b, res.t, w_rad))
+    s["max_drive_torque_resimulated"] = float(np.max(np.abs(res.drive_torque[sel])))
+    s["max_drive_torque_cycle"] = float(np.max(np.abs(res.drive_torque)))
+    s["min_speed_resimulated"] = float(np.min(w_rad[sel]))
+    s["max_speed_resimulated"] = float(np.max(w_rad[sel]))
+    s["end_speed_resimulated"] = ends
     s.pop("idas", None)
     return (s, res) if keep else s
 
@@ -636,7 +997,7 @@ def resimulate_optimum(problem, opt: RampOptimum, model=None, keep=False):
 def baseline_cycle(problem, opt: RampOptimum, model=None):
     """simulate_cycle of the linear ramp(s) of the same duration (for plots)."""
     c, w = problem.cycle, problem.cycle.top_speed
-    K = len(opt.accelerations)
+    K = len(opt.durations)
     if opt.phase == "both":
         K //= 2
         dts = np.r_[np.full(K, c.ramp_up / K), np.full(K, c.ramp_down / K)]
@@ -671,9 +1032,9 @@ def plot_optimum(opt: RampOptimum, baseline=None, path=None):
     ax = fig.subplots(2, 3).ravel()
     cyc = opt.resimulated_cycle
     series = [("optimum", cyc, "C0")] + ([("linear ramp", baseline, "C1")] if baseline else [])
+    wins = _ramp_windows(None, opt.segments, opt.phase)
     if opt.phase == "stopping":
-        t0 = opt.segments[0].duration + (opt.segments[1].duration
-                                         if opt.segments[1].accel_start == 0 else 0)
+        t0 = wins[0][0]
         t_end = t0 + opt.ramp_time * 1.3
     else:
         t0, t_end = 0.0, opt.ramp_time * 1.3 if opt.phase == "start-up" else cyc.t[-1]
@@ -698,7 +1059,7 @@ def plot_optimum(opt: RampOptimum, baseline=None, path=None):
         a.grid(alpha=0.3)
     ax[0].legend(fontsize=8)
     ax[2].legend(fontsize=8)
-    fig.suptitle(f"optimal {opt.phase} ramp, {len(opt.accelerations)} segments: wear "
+    fig.suptitle(f"optimal {opt.phase} ramp, {len(opt.durations)} torque pieces: wear "
                  f"{opt.wear_volume:.3g} m³ vs linear {opt.baseline_wear_volume:.3g} m³ "
                  f"({100 * opt.wear_reduction:.1f} % less)", fontsize=11)
     if path is not None:
@@ -708,12 +1069,290 @@ def plot_optimum(opt: RampOptimum, baseline=None, path=None):
 
 
 def wear_of_profile(problem, accelerations, phase="start-up", ramp_time=None, model=None,
-                    grid=None) -> float:
-    """Wear of the optimised phase for a hand-made piecewise-constant profile (simulate_cycle)."""
+                    grid=None, durations=None) -> float:
+    """Wear of the optimised phase for a hand-made profile of constant accelerations on pieces
+    of equal (or the given) durations (simulate_cycle)."""
     c = problem.cycle
     acc = np.asarray(accelerations, float)
     T = (c.ramp_up if phase == "start-up" else c.ramp_down) if ramp_time is None else ramp_time
-    dts = np.full(acc.size, T / acc.size)
+    dts = np.full(acc.size, T / acc.size) if durations is None else np.asarray(durations, float)
     res = simulate_cycle(problem, grid, model=model, segments=cycle_segments(problem, acc, phase, dts))
-    return float(res.summary["wear_volume_start_up" if phase == "start-up" else
-                             "wear_volume_stopping" if phase == "stopping" else "wear_volume"])
+    return _phase_wear(res.summary, phase)
+
+
+# ----------------------------------------------------------------------------------------------
+# hand-made ramps of the same duration (what the optimum must beat)
+# ----------------------------------------------------------------------------------------------
+def hand_made_ramps(problem, ramp_time, torque_limit, phase="start-up") -> dict:
+    """Prescribed-speed ramps of duration ``ramp_time`` a designer might try, each as a tuple of
+    Segments (piecewise-linear acceleration): linear, s-curve (triangular acceleration),
+    exponential approach (initial acceleration at the safe maximum), fast-then-slow (safe
+    maximum for 80 % of the speed, then constant), slow-then-fast (half, then 1.5 times the
+    linear acceleration), and a two-step ramp (1.8/0.6/0.6 of the linear acceleration). The safe
+    maximum is (T_max − 1.5 μWR)/J (the mixed-friction peak is ~1.3 μWR on the test rig).
+    A stop is the time mirror of the start-up (ω_stop(t) = ω_up(T − t)). Ramps that cannot be
+    built (the safe maximum too small) are left out; whether the others keep the torque limit is
+    for the caller to check (see :func:`compare_ramps`)."""
+    c, J = problem.cycle, problem.shaft.polar_inertia
+    W, T = c.top_speed, float(ramp_time)
+    a_lin = W / T
+    a_safe = (torque_limit - 1.5 * breakaway_torque(problem)) / J
+    out = {"linear": [(T, a_lin, a_lin)],
+           "s-curve": [(T / 2, 0.0, 2 * a_lin), (T / 2, 2 * a_lin, 0.0)],
+           "slow-then-fast": [(T / 2, 0.5 * a_lin, 0.5 * a_lin), (T / 2, 1.5 * a_lin, 1.5 * a_lin)],
+           "two-step": [(T / 3, 1.8 * a_lin, 1.8 * a_lin), (2 * T / 3, 0.6 * a_lin, 0.6 * a_lin)]}
+    if a_safe * T > W:
+        t1 = 0.8 * W / a_safe
+        a2 = 0.2 * W / (T - t1)
+        out["fast-then-slow"] = [(t1, a_safe, a_safe), (T - t1, a2, a2)]
+        # ω = W (1 − e^{−t/τ})/(1 − e^{−T/τ}): a(0) = W/(τ (1 − e^{−T/τ})) = a_safe, τ by bisection
+        lo_, hi_ = 1e-6 * T, 1e3 * T
+        for _ in range(100):
+            tau = np.sqrt(lo_ * hi_)
+            if W / (tau * (1 - np.exp(-T / tau))) > a_safe:
+                lo_ = tau
+            else:
+                hi_ = tau
+        tk = np.linspace(0, T, 9)
+        a = W * np.exp(-tk / tau) / (tau * (1 - np.exp(-T / tau)))
+        a *= W / np.sum((a[1:] + a[:-1]) / 2 * np.diff(tk))  # piecewise-linear a reaches W
+        out["exponential"] = [(tk[i + 1] - tk[i], a[i], a[i + 1]) for i in range(8)]
+    ramps = {}
+    for name, pieces in out.items():
+        if phase == "start-up":
+            ramps[name] = tuple(Segment(d, a0, a1, phase="start-up") for d, a0, a1 in pieces)
+        else:
+            ramps[name] = tuple(Segment(d, -a1, -a0, phase="stopping") for d, a0, a1 in
+                                reversed(pieces))
+    return ramps
+
+
+def _cycle_with_ramp(problem, ramp, phase):
+    c = problem.cycle
+    segs = list(ramp) if phase == "start-up" else [
+        Segment(c.ramp_up, c.top_speed / c.ramp_up, phase="start-up")]
+    if c.hold > 0:
+        segs.append(Segment(c.hold, 0.0, phase="start-up"))
+    segs += list(ramp) if phase == "stopping" else [
+        Segment(c.ramp_down, -c.top_speed / c.ramp_down, phase="stopping")]
+    if c.rest > 0:
+        segs.append(Segment(c.rest, 0.0, phase="stopping"))
+    return tuple(segs)
+
+
+def compare_ramps(problem, opt: RampOptimum, model=None) -> dict:
+    """Re-simulated phase wear [m³], peak |drive torque| on the ramp [N m] and whether it keeps
+    the torque limit, of the optimum, the fastest ramp and the hand-made ramps of the same
+    duration (all by simulate_cycle, same grid): {name: dict(wear, max_drive_torque, feasible)}."""
+    if opt.phase == "both":
+        raise ValueError("phase = 'both': compare the start-up and the stop separately")
+    model = model or BearingModel(problem, opt.grid)
+    ramps = dict(hand_made_ramps(problem, opt.ramp_time, opt.torque_limit, opt.phase))
+    out = {}
+    cycles = {name: _cycle_with_ramp(problem, r, opt.phase) for name, r in ramps.items()}
+    if np.isfinite(opt.fastest_ramp_time):
+        cycles["fastest"] = fastest_cycle_segments(problem, opt.fastest_ramp_time,
+                                                   opt.torque_limit, opt.phase, opt.ramp_time)
+    t0 = 0.0 if opt.phase == "start-up" else problem.cycle.ramp_up + problem.cycle.hold
+    for name, segs in cycles.items():
+        store = []
+        with _messages(store):
+            res = simulate_cycle(problem, model=model, segments=segs)
+        sel = (res.t >= t0) & (res.t <= t0 + opt.ramp_time)
+        peak = float(np.max(np.abs(res.drive_torque[sel])))
+        out[name] = dict(wear=_phase_wear(res.summary, opt.phase), max_drive_torque=peak,
+                         feasible=bool(peak <= opt.torque_limit), solver_messages=len(store))
+    rs = opt.resimulated or resimulate_optimum(problem, opt, model=model)
+    out["optimum"] = dict(wear=rs["phase_wear_volume"],
+                          max_drive_torque=rs["max_drive_torque_resimulated"],
+                          feasible=bool(rs["max_drive_torque_resimulated"]
+                                        <= opt.torque_limit * (1 + TORQUE_ROUNDOFF)))
+    return out
+
+
+# J·((T − M_f)/J) + M_f = T up to round-off: relative error of a few ulps of the larger of T and
+# M_f, so 1e-9 is far above round-off and far below any physical overshoot
+TORQUE_ROUNDOFF = 1e-9
+
+
+# ----------------------------------------------------------------------------------------------
+# trade-off study: wear against ramp time and against torque limit
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TradeOff:
+    """Optimal wear per cycle along two sweeps, by warm-started re-solves (SI units).
+
+    Along ``ramp_times`` the torque limit is ``torque_limit``; along ``torque_limits`` the ramp
+    time is ``ramp_time``. Infeasible requests have ``*_feasible`` False, nan wear and the reason
+    in ``*_status``; ``smallest_feasible_ramp_time`` (the fastest ramp at ``torque_limit``) and
+    ``smallest_feasible_torque_limit`` (whose fastest ramp takes ``ramp_time``) bound them.
+    ``*_violation`` is the largest scaled constraint violation of each returned ramp (Ipopt's
+    acceptable level is 1e-5), ``*_status`` Ipopt's status."""
+
+    phase: str
+    segments: int
+    grid: tuple
+    torque_limit: float
+    ramp_time: float
+    ramp_times: np.ndarray
+    ramp_time_wear: np.ndarray  # m³, optimum (optimiser's bookkeeping)
+    ramp_time_linear_wear: np.ndarray  # m³, linear ramp of that duration
+    ramp_time_fastest_wear: np.ndarray  # m³, fastest ramp padded to that duration
+    ramp_time_feasible: np.ndarray
+    ramp_time_violation: np.ndarray
+    ramp_time_status: tuple
+    ramp_time_iterations: np.ndarray
+    torque_limits: np.ndarray
+    torque_limit_wear: np.ndarray
+    torque_limit_linear_wear: np.ndarray
+    torque_limit_fastest_wear: np.ndarray
+    torque_limit_feasible: np.ndarray
+    torque_limit_violation: np.ndarray
+    torque_limit_status: tuple
+    torque_limit_iterations: np.ndarray
+    smallest_feasible_ramp_time: float
+    smallest_feasible_torque_limit: float
+    wall_time: float
+    optima: tuple = field(default=(), repr=False, compare=False)  # RampOptimum or None per point
+
+    def to_dict(self) -> dict:
+        return _conv({k: getattr(self, k) for k in self.__dataclass_fields__ if k != "optima"})
+
+
+def smallest_torque_limit(model, ramp_time, phase="start-up", rel_tol=1e-3) -> float:
+    """The torque limit [N m] whose fastest ramp takes ``ramp_time`` (bisection on
+    :func:`fastest_ramp`, which falls with the limit), to ``rel_tol``; the breakaway torque
+    μWR or J·ω/t bounds it from below."""
+    pr = model.problem
+    J, w = pr.shaft.polar_inertia, pr.cycle.top_speed
+    x0, z0 = _start_state(model, phase)
+    lo = max(breakaway_torque(pr) if phase == "start-up" else 0.0, J * w / ramp_time)
+    hi = J * w / ramp_time + 1.5 * breakaway_torque(pr)
+    for _ in range(20):
+        if _fastest(model, hi, phase, x0, z0)[0] <= ramp_time:
+            break
+        lo, hi = hi, 2 * hi
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        t = _fastest(model, mid, phase, x0, z0)[0]
+        if np.isfinite(t) and t <= ramp_time:
+            hi = mid
+        else:
+            lo = mid
+    return float(hi)
+
+
+def tradeoff(problem, ramp_times=(), torque_limits=(), *, segments=4, grid=None, ramp_time=None,
+             torque_limit=None, phase="start-up", model=None, progress=False, **options):
+    """Optimal wear against ramp time (at ``torque_limit``, default the problem's) and against
+    torque limit (at ``ramp_time``, default the problem's ramp time of ``phase``): one
+    optimise_ramp per point, each sweep in increasing order and each solve warm-started from the
+    previous feasible optimum. Infeasible points are recorded, not raised. ``options`` go to
+    optimise_ramp (e.g. ipopt_options, samples_per_segment, resimulate)."""
+    wall0 = time.perf_counter()
+    if phase not in ("start-up", "stopping"):
+        raise ValueError(f"phase = {phase!r}: the trade-off study sweeps one ramp, 'start-up' or "
+                         "'stopping'")
+    c = problem.cycle
+    rts = np.asarray(ramp_times, float).ravel()
+    tls = np.asarray(torque_limits, float).ravel()
+    for name, arr in (("ramp_times", rts), ("torque_limits", tls)):
+        if arr.size and not (np.all(np.isfinite(arr)) and np.all(arr > 0)):
+            raise ValueError(f"{name} = {arr.tolist()!r}: must be positive and finite")
+    rts, tls = np.sort(rts), np.sort(tls)
+    if not (rts.size or tls.size):
+        raise ValueError("ramp_times, torque_limits: give at least one point to sweep")
+    T_lim = c.drive_torque_limit if torque_limit is None else float(torque_limit)
+    T_r = (c.ramp_up if phase == "start-up" else c.ramp_down) if ramp_time is None \
+        else float(ramp_time)
+    if not (np.isfinite(T_lim) and T_lim > 0):
+        raise ValueError(f"torque_limit = {torque_limit!r} N m: must be a positive torque")
+    if not (np.isfinite(T_r) and T_r > 0):
+        raise ValueError(f"ramp_time = {ramp_time!r} s: must be a positive time")
+    options.setdefault("resimulate", False)
+    model = model or BearingModel(problem, grid)
+    optima = []
+
+    def sweep(points, key, fixed):
+        rec = dict(wear=[], lin=[], fast=[], ok=[], status=[], it=[], viol=[])
+        prev = None
+        for val in points:
+            kw = {key: float(val), **fixed}
+            try:
+                o = optimise_ramp(problem, segments, model=model, phase=phase, progress=False,
+                                  initial=prev, **kw, **options)
+            except ValueError as err:
+                o = None
+                rec["status"].append(f"infeasible: {err}")
+            ok = o is not None
+            if ok:
+                rec["status"].append(o.ipopt_status)
+                prev = o
+            rec["viol"].append(o.constraint_activity["max_constraint_violation"] if ok else np.nan)
+            rec["wear"].append(o.wear_volume if ok else np.nan)
+            rec["lin"].append(o.baseline_wear_volume if o is not None else np.nan)
+            rec["fast"].append(o.fastest_ramp_wear_volume if o is not None else np.nan)
+            rec["ok"].append(ok)
+            rec["it"].append(o.iterations if o is not None else 0)
+            optima.append(o)
+            if progress:
+                print(f"{key} = {val:.4g}: {rec['status'][-1][:100]}"
+                      + (f", wear {o.wear_volume:.4g} m^3" if ok else ""), flush=True)
+        return {k: np.asarray(v) if k != "status" else tuple(v) for k, v in rec.items()}
+
+    a = sweep(rts, "ramp_time", {"torque_limit": T_lim})
+    b = sweep(tls, "torque_limit", {"ramp_time": T_r})
+    x0, z0 = _start_state(model, phase)
+    t_min = _fastest(model, T_lim, phase, x0, z0)[0] if T_lim > breakaway_torque(problem) \
+        or phase == "stopping" else np.inf
+    T_min = smallest_torque_limit(model, T_r, phase) if tls.size else np.nan
+    return TradeOff(
+        phase=phase, segments=int(segments), grid=(model.grid.circumferential, model.grid.axial),
+        torque_limit=T_lim, ramp_time=T_r,
+        ramp_times=rts, ramp_time_wear=a["wear"], ramp_time_linear_wear=a["lin"],
+        ramp_time_fastest_wear=a["fast"], ramp_time_feasible=a["ok"],
+        ramp_time_violation=a["viol"],
+        ramp_time_status=a["status"], ramp_time_iterations=a["it"],
+        torque_limits=tls, torque_limit_wear=b["wear"], torque_limit_linear_wear=b["lin"],
+        torque_limit_fastest_wear=b["fast"], torque_limit_feasible=b["ok"],
+        torque_limit_violation=b["viol"],
+        torque_limit_status=b["status"], torque_limit_iterations=b["it"],
+        smallest_feasible_ramp_time=float(t_min), smallest_feasible_torque_limit=T_min,
+        wall_time=time.perf_counter() - wall0, optima=tuple(optima))
+
+
+def plot_tradeoff(tr: TradeOff, path=None):
+    """Wear per cycle of the optimum, the linear and the fastest ramp against ramp time and
+    against torque limit; the infeasible side of each sweep shaded."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    axs = fig.subplots(1, 2)
+    for ax, x, pre, lim, xl, fixed in (
+            (axs[0], tr.ramp_times, "ramp_time", tr.smallest_feasible_ramp_time,
+             "ramp time [s]", f"torque limit {tr.torque_limit:.3g} N m"),
+            (axs[1], tr.torque_limits, "torque_limit", tr.smallest_feasible_torque_limit,
+             "torque limit [N m]", f"ramp time {tr.ramp_time:.3g} s")):
+        if x.size == 0:
+            ax.set_visible(False)
+            continue
+        ok = getattr(tr, pre + "_feasible")
+        ax.plot(x[ok], getattr(tr, pre + "_wear")[ok], "o-", color="C0", label="optimum")
+        ax.plot(x, getattr(tr, pre + "_linear_wear"), "s--", color="C1", label="linear ramp")
+        ax.plot(x, getattr(tr, pre + "_fastest_wear"), "^:", color="C2",
+                label="fastest ramp (padded)")
+        if np.isfinite(lim):
+            lo = min(float(np.min(x)), lim)
+            ax.axvspan(lo - 0.05 * (np.max(x) - lo + 1e-12), lim, color="0.85",
+                       label="infeasible")
+        for xi in x[~ok]:
+            ax.axvline(xi, color="r", lw=0.8, ls=":")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(f"{tr.phase} wear per cycle [m³]")
+        ax.set_title(f"{fixed}, {tr.segments} pieces, {tr.grid[0]} x {tr.grid[1]}", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+        return path
+    return fig

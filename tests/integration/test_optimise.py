@@ -1,12 +1,15 @@
 """Optimal ramps (jbopt.optimise): gradients against finite differences, the optimum against the
-linear ramp and hand-made ramps of the same duration, its independent re-simulation, and the
+linear, the fastest and hand-made ramps of the same duration (all re-simulated independently),
+its constraints at re-simulation, stopping and both phases, the trade-off study, and the
 infeasible requests that must be refused before Ipopt.
 
-Small grids (12x4) and 2–3 segments: the whole module runs in a few minutes on two cores.
+Small grids (12x4) and 2–3 pieces: each forward-sensitivity direction costs ~25 integrations of
+the ramp (docs/optimise.md, benchmark), so the module takes about a minute on two cores.
 """
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 
 import casadi as ca
@@ -15,10 +18,16 @@ import pytest
 
 from jbopt import load_problem
 from jbopt.model import BearingModel
-from jbopt.optimise import (breakaway_torque, optimise_ramp, ramp_chain, wear_of_profile)
+from jbopt.optimise import (TORQUE_ROUNDOFF, TradeOff, baseline_cycle, breakaway_torque,
+                            compare_ramps, optimise_ramp, plot_tradeoff, ramp_chain,
+                            tradeoff)
 
 ROOT = Path(__file__).resolve().parents[2]
 GRID = (12, 4)
+# simulate_cycle's start-up wear at the problem's rtol 1e-4 against rtol 1e-6, measured on 12x4
+# for the seven hand-made and fastest ramps at 0.5 s: |error| 2e-5 .. 8.4e-4 (two-step ramp).
+# WEAR_ERR bounds it; two such runs compared can differ by twice that from integration alone.
+WEAR_ERR = 1e-3
 
 
 @pytest.fixture(scope="module")
@@ -35,87 +44,187 @@ def model(rig):
 # gradients: IDAS forward sensitivities vs central differences
 # ----------------------------------------------------------------------------------------------
 def test_gradients_match_central_differences(rig):
-    """d(wear, drive torques)/du from forward sensitivities against central differences.
+    """d(wear, speeds)/d(torques, durations) from forward sensitivities against central
+    differences, on 12x4 with 2 torque-driven pieces.
 
     Tolerance: a central difference with step h has truncation error ~h²·f'''/6 and a noise
-    error ~ε/h, where ε is the integrator's error in f: the step selection changes with u, so f
-    is only ε-smooth. Measured on this chain at rtol 1e-7 (tightened here, for the test only;
-    1e-8 makes the sensitivity integrator fail its error test at t = 0): the difference quotient
-    of the wear moves by 3 % between h = 3e-3 and 1e-3 (noise ε/h dominates), by 0.2 % at
-    h = 1e-2, where the truncation term is still ~1e-4. So h = 1e-2, and agreement to 5e-3 of
-    the largest entry of each row. (At the default rtol 1e-4 the noise would swamp the quotient:
-    finite differences are useless there, which is why the optimiser uses sensitivities.)
+    error ~ε/h, where ε is the integrator's error in f: the step selection changes with the
+    parameters, so f is only ε-smooth. At rtol 1e-7 (tightened here, for the test only) a step of
+    1 % of each variable keeps ε/h at ~1e-4 of the entries and the truncation term likewise, so
+    agreement to 5e-3 of the largest entry of each row. (At the default rtol 1e-4 the noise would
+    swamp the quotient: finite differences are useless there, which is why the optimiser uses
+    sensitivities.)
     """
     tight = dataclasses.replace(rig, solver=dataclasses.replace(rig.solver, rtol=1e-7))
     m = BearingModel(tight, GRID)
-    chain, a_ref, _ = ramp_chain(m, 2, samples_per_segment=3)
-    u = ca.MX.sym("u", 2)
-    w, _, tq = chain(u)
-    out = ca.vertcat(w * 1e14, tq)
-    jac = ca.Function("chain_jacobian", [u], [ca.jacobian(out, u)])
-    fun = ca.Function("fun", [u], [out])
-    u0 = np.array([1.6, 0.4])  # front-loaded, still reaches top speed (Σ u = 2)
-    J = np.asarray(jac(u0))
-    h = 1e-2
+    chain, _ = ramp_chain(m, 2, samples_per_segment=3)
+    x = ca.MX.sym("x", 4)  # [T1, T2] N m, [d1, d2] s
+    o = chain(x[:2], x[2:])
+    out = ca.vertcat(o[0] * 1e14, o[3], o[2])  # wear, speed samples, friction energy
+    jac = ca.Function("chain_jacobian", [x], [ca.jacobian(out, x)])
+    fun = ca.Function("fun", [x], [out])
+    # 9 N m for 20 ms, then 3 N m: the knot falls inside the mixed regime (lift-off ~30 ms), so
+    # every entry of the wear row is a real signal (with the knot after lift-off dW/dd1 ~ 0 and
+    # only finite-difference noise would be compared)
+    x0 = np.array([9.0, 3.0, 0.02, 0.3])
+    Jx = np.asarray(jac(x0))
+    steps = 1e-2 * np.abs(x0)
     fd = np.column_stack([
-        (np.asarray(fun(u0 + h * e)) - np.asarray(fun(u0 - h * e))).ravel() / (2 * h)
-        for e in np.eye(2)])
+        (np.asarray(fun(x0 + h * e)) - np.asarray(fun(x0 - h * e))).ravel() / (2 * h)
+        for h, e in zip(steps, np.eye(4))])
     scale = np.maximum(np.abs(fd).max(axis=1, keepdims=True), 1e-12)
-    err = np.abs(J - fd) / scale
+    err = np.abs(Jx - fd) / scale
     assert err.max() < 5e-3, f"max scaled gradient error {err.max():.2e}"
-    # the wear gradient is a real signal, not round-off
-    assert np.abs(fd[0]).max() > 1e-3 * abs(float(fun(u0)[0]))
+    # the wear gradient is a real signal, not round-off: more torque early means less wear
+    assert fd[0, 0] < 0 and abs(fd[0, 0]) * 9.0 > 1e-2 * float(fun(x0)[0])
 
 
 # ----------------------------------------------------------------------------------------------
-# the optimum
+# the optimum (start-up)
 # ----------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def optimum(rig, model):
-    return optimise_ramp(rig, segments=3, model=model, samples_per_segment=12, progress=False,
+    return optimise_ramp(rig, segments=3, model=model, progress=False,
                          ipopt_options={"max_iter": 15})
 
 
 def test_optimum_reduces_wear_and_honours_constraints(optimum, rig):
-    o = optimum
+    o, w = optimum, rig.cycle.top_speed
+    assert o.ipopt_status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     assert o.wear_volume < o.baseline_wear_volume
-    assert o.wear_reduction > 0.05  # front-loading a 3-piece ramp avoids a large share
-    dt = np.diff(o.times)
-    assert np.sum(o.accelerations * dt) == pytest.approx(rig.cycle.top_speed, rel=1e-6)
-    assert np.all(o.speed_profile >= -1e-9)
-    assert np.all(o.drive_torque <= o.torque_limit * (1 + 1e-5))
+    assert o.wear_reduction > 0.05  # full torque through the mixed regime avoids a large share
     assert o.iterations >= 1 and o.cpu_time > 0
     assert len(o.segments) == 3 + 3  # 3 ramp pieces, hold, ramp down, rest
-    # the optimum front-loads the acceleration (through mixed lubrication fast)
-    assert o.accelerations[0] > o.accelerations[-1]
+    # the torque bounds are exact (the result is clipped back onto them)
+    assert np.all(o.drive_torques >= 0) and np.all(o.drive_torques <= o.torque_limit)
+    assert np.sum(o.durations) == pytest.approx(rig.cycle.ramp_up, rel=1e-12)  # float sum
+    # end speed: Ipopt's acceptable constraint violation is 1e-5 of the scaled rows
+    assert o.speed_profile[-1] == pytest.approx(w, rel=1e-5)
+    assert np.all(o.speed_samples >= -1e-5 * w) and np.all(o.speed_samples <= w * (1 + 1e-5))
+    # the physics: the first piece runs at the torque limit (the shaft crosses the mixed regime
+    # as fast as the drive allows) and lasts beyond lift-off
+    assert 0 in o.constraint_activity["torque_limit_active"]  # within ACTIVE_TOL of T_max
+    lift_off = o.resimulated["lift_off_speed"] * np.pi / 30
+    assert o.speed_profile[1] > lift_off
 
 
 def test_resimulation_agrees_with_the_optimiser(optimum):
-    """simulate_cycle samples differently (clustered chunks): agreement to the integrator
-    tolerance (rtol 1e-4 per step, accumulated over the cycle), here 1 %."""
+    """simulate_cycle samples differently (its own chunks and output times): agreement to the
+    integrator tolerance (rtol 1e-4 per step, accumulated over the cycle), here 1 %."""
     rs = optimum.resimulated
     assert rs["complete"]
     assert abs(rs["relative_difference"]) < 1e-2
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: the torque path constraint is enforced at the "
-                   "optimiser's samples only; a narrow mixed-lubrication friction peak (~1.25 N m "
-                   "at ~650 rpm, t ~ 0.04 s) falls between them: re-simulated 10.24 N m with 4 "
-                   "samples per segment, 10.22 N m with 12 (measured). Needs adaptive sampling or "
-                   "a margin (docs/optimise.md, Known limits)")
 def test_resimulated_drive_torque_within_the_limit(optimum):
-    assert optimum.resimulated["max_drive_torque_resimulated"] <= optimum.torque_limit * 1.01
+    """In torque-driven mode the drive torque J·dω/dt + M_f is the piece's torque T_k: the
+    re-simulation's drive torque at every one of its samples (and at IDAS's own steps, where it
+    is the same parameter) equals T_k up to round-off, so the limit holds to TORQUE_ROUNDOFF."""
+    rs, o = optimum.resimulated, optimum
+    assert rs["max_drive_torque_resimulated"] <= o.torque_limit * (1 + TORQUE_ROUNDOFF)
+    # and it is reached: the limit is active (to ACTIVE_TOL), not merely respected
+    assert rs["max_drive_torque_resimulated"] >= o.torque_limit * (1 - 1e-3)
+    # no reversal and top speed at the end of the ramp, at re-simulation; 1e-3 of ω_top covers
+    # the re-simulation's integration error at rtol 1e-4 over 0.5 s (measured 3e-5)
+    w = 314.1592653589793
+    assert rs["min_speed_resimulated"] >= 0
+    assert rs["end_speed_resimulated"]["start-up"] == pytest.approx(w, rel=1e-3)
+    assert rs["max_speed_resimulated"] <= w * (1 + 1e-3)
 
 
-def test_optimum_beats_hand_made_ramps(optimum, rig, model):
-    """Compared on the same simulator (simulate_cycle) at the same duration."""
-    a_lin = rig.cycle.top_speed / rig.cycle.ramp_up
-    mine = optimum.resimulated["phase_wear_volume"]
-    for shape in ([1, 1, 1], [1.5, 1.0, 0.5], [1.8, 0.6, 0.6], [0.5, 1.0, 1.5]):
-        shape = np.asarray(shape, float)
-        shape *= 3 / shape.sum()
-        other = wear_of_profile(rig, shape * a_lin, model=model)
-        assert mine <= other * (1 + 2e-3), f"hand-made {shape}: {other:.4g} < optimum {mine:.4g}"
+def test_optimum_beats_the_linear_fastest_and_hand_made_ramps(optimum, rig, model):
+    """All re-simulated by simulate_cycle on the same grid at the same ramp duration; only ramps
+    that keep the torque limit compete. Tolerance: 2·WEAR_ERR, the integration error of two
+    independent simulate_cycle runs of the wear."""
+    res = compare_ramps(rig, optimum, model)
+    mine = res.pop("optimum")
+    assert mine["feasible"]
+    feasible = {k: v for k, v in res.items() if v["feasible"]}
+    # the comparison is not vacuous: the linear and the fastest ramp and at least 4 shapes
+    assert {"linear", "fastest", "s-curve", "fast-then-slow", "exponential"} <= set(feasible)
+    for name, other in feasible.items():
+        assert mine["wear"] <= other["wear"] * (1 + 2 * WEAR_ERR), \
+            f"hand-made {name}: {other['wear']:.5g} < optimum {mine['wear']:.5g}"
+    # the optimiser's own numbers: the fastest ramp's wear is reported too
+    assert optimum.fastest_ramp_wear_volume == pytest.approx(feasible["fastest"]["wear"],
+                                                             rel=1e-12)  # the same simulation
+
+
+def test_optimum_serialises(optimum, tmp_path):
+    d = optimum.to_dict()
+    json.dumps(d)  # JSON-ready: no arrays, no NaN
+    assert d["segments"][0]["torque_driven"] is True
+    assert d["drive_torques"] == pytest.approx(optimum.drive_torques.tolist(), rel=0)
+
+
+# ----------------------------------------------------------------------------------------------
+# stopping and both ramps
+# ----------------------------------------------------------------------------------------------
+def test_optimal_stop(rig, model):
+    """A stop wears where the film collapses, at low speed, and ~1e-5 of what a start wears;
+    the optimum must keep the drive's limits at re-simulation and wear less than the linear
+    stop."""
+    o = optimise_ramp(rig, segments=2, model=model, phase="stopping", progress=False,
+                      ipopt_options={"max_iter": 8})
+    rs = o.resimulated
+    assert np.all(np.abs(o.drive_torques) <= o.torque_limit)
+    assert rs["max_drive_torque_resimulated"] <= o.torque_limit * (1 + TORQUE_ROUNDOFF)
+    # standstill at the end and no reversal; 1e-3 of ω_top as in the start-up test
+    assert abs(rs["end_speed_resimulated"]["stopping"]) <= 1e-3 * rig.cycle.top_speed
+    assert rs["min_speed_resimulated"] >= -1e-3 * rig.cycle.top_speed
+    # wear at re-simulation below the linear stop's (simulate_cycle both), 2·WEAR_ERR as above
+    base = baseline_cycle(rig, o, model=model).summary["wear_volume_stopping"]
+    assert rs["phase_wear_volume"] < base * (1 + 2 * WEAR_ERR)
+    assert o.wear_volume < o.baseline_wear_volume
+
+
+def test_optimal_start_and_stop_together(rig, model):
+    o = optimise_ramp(rig, segments=2, model=model, phase="both", progress=False,
+                      ipopt_options={"max_iter": 3})
+    rs, w = o.resimulated, rig.cycle.top_speed
+    assert o.drive_torques.size == 4 and o.times.size == 6
+    assert np.all(o.drive_torques[:2] >= 0) and np.all(np.abs(o.drive_torques) <= o.torque_limit)
+    assert rs["max_drive_torque_resimulated"] <= o.torque_limit * (1 + TORQUE_ROUNDOFF)
+    ends = rs["end_speed_resimulated"]
+    assert ends["start-up"] == pytest.approx(w, rel=1e-3)
+    assert abs(ends["stopping"]) <= 1e-3 * w
+    base = baseline_cycle(rig, o, model=model).summary["wear_volume"]
+    assert rs["phase_wear_volume"] < base
+    assert 0 in o.constraint_activity["torque_limit_active"]  # full torque from rest
+
+
+# ----------------------------------------------------------------------------------------------
+# trade-off study
+# ----------------------------------------------------------------------------------------------
+def test_tradeoff_records_infeasible_points_and_the_front(rig, model, tmp_path):
+    J, w = rig.shaft.polar_inertia, rig.cycle.top_speed
+    mu_wr = breakaway_torque(rig)
+    tr = tradeoff(rig, ramp_times=[0.1, 0.3, 0.5], torque_limits=[0.5, 5.0, 10.0], segments=2,
+                  model=model, ipopt_options={"max_iter": 2}, fastest=False)
+    assert isinstance(tr, TradeOff)
+    # 0.1 s is below the fastest ramp at 10 N m (> J ω / T_max = 0.157 s); 0.5 N m < μWR
+    assert tr.ramp_time_feasible.tolist() == [False, True, True]
+    assert tr.torque_limit_feasible.tolist() == [False, True, True]
+    assert tr.ramp_time_status[0].startswith("infeasible: ramp_time = 0.1 s")
+    assert tr.torque_limit_status[0].startswith("infeasible: torque_limit = 0.5 N m")
+    assert J * w / 10 < tr.smallest_feasible_ramp_time < 0.3
+    assert max(mu_wr, J * w / 0.5) < tr.smallest_feasible_torque_limit < 5.0
+    assert np.all(np.isnan(tr.ramp_time_wear[:1])) and np.all(np.isnan(tr.torque_limit_wear[:1]))
+    ok = tr.ramp_time_feasible
+    # the returned ramps keep the end-speed constraint (2 iterations from a warm start)
+    assert np.all(tr.ramp_time_violation[ok] < 1e-3)
+    assert np.all(tr.torque_limit_violation[tr.torque_limit_feasible] < 1e-3)
+    assert np.all(tr.ramp_time_wear[ok] < tr.ramp_time_linear_wear[ok])
+    # more torque, less wear: the optimum crosses the mixed regime faster (the difference 5 vs
+    # 10 N m is tens of %, far above the 1e-3 integration error)
+    assert tr.torque_limit_wear[2] < tr.torque_limit_wear[1]
+    # the ramp time barely matters once full torque carries the shaft through the mixed regime
+    # in the first piece (both 0.15 s and 0.25 s > lift-off at ~0.03 s): within 2 %, while the
+    # linear ramp's wear grows with its duration
+    assert tr.ramp_time_wear[2] == pytest.approx(tr.ramp_time_wear[1], rel=2e-2)
+    assert tr.ramp_time_linear_wear[2] > tr.ramp_time_linear_wear[1]
+    json.dumps(tr.to_dict())
+    assert plot_tradeoff(tr, tmp_path / "tradeoff.png").is_file()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -148,9 +257,24 @@ def test_ramp_time_below_the_fastest_ramp_is_refused(rig, model):
     (dict(phase="sideways"), r"phase = 'sideways'"),
     (dict(objective="noise"), r"objective = 'noise'"),
     (dict(segments=0), r"segments = 0"),
+    (dict(segments=2.5), r"segments = 2\.5"),
+    (dict(friction_energy_weight=-1), r"friction_energy_weight = -1"),
+    (dict(initial=([1.0], [0.5])), r"initial: 1 torques and 1 durations, expected 2"),
+    (dict(ramp_time=-0.1), r"ramp_time = -0\.1 s"),
 ])
 def test_bad_arguments_name_the_field(rig, kw, field):
     args = dict(segments=2, grid=GRID, progress=False)
     args.update(kw)
     with pytest.raises(ValueError, match=field):
         optimise_ramp(rig, **args)
+
+
+@pytest.mark.parametrize("kw, field", [
+    (dict(ramp_times=[0.3, -1.0]), r"ramp_times = \[0\.3, -1\.0\]"),
+    (dict(torque_limits=[float("nan")]), r"torque_limits = \[nan\]"),
+    (dict(), r"ramp_times, torque_limits: give at least one point"),
+    (dict(ramp_times=[0.3], phase="both"), r"phase = 'both'"),
+])
+def test_tradeoff_bad_arguments_name_the_field(rig, kw, field):
+    with pytest.raises(ValueError, match=field):
+        tradeoff(rig, grid=GRID, **kw)
