@@ -1,15 +1,16 @@
 """Benchmark: optimal start-up ramp of the test rig end to end (issue 5).
 
-    /tmp/venv/bin/python benchmarks/bench_optimise.py [--grid 32x8] [--segments 8] [--max-iter 40]
+    /tmp/venv/bin/python benchmarks/bench_optimise.py [--grid 32x8] [--segments 8] [--max-iter 15]
 
 Reports Ipopt iterations, time per iteration, the cost of one chain Jacobian (forward IDAS
-sensitivities, all K directions) against one plain integration of the same chain, and the wear
-against the linear and the fastest ramp.
+sensitivities, one direction per drive-torque piece) against one plain integration of the same
+chain, and the wear against the linear ramp, the fastest ramp and the hand-made ramps.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -19,7 +20,7 @@ import numpy as np
 from jbopt import load_problem
 from jbopt.grid import parse_grid
 from jbopt.model import BearingModel
-from jbopt.optimise import optimise_ramp, ramp_chain
+from jbopt.optimise import compare_ramps, optimise_ramp, ramp_chain
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,46 +30,59 @@ def main():
     ap.add_argument("--grid", default="32x8")
     ap.add_argument("--segments", type=int, default=8)
     ap.add_argument("--samples", type=int, default=5)
-    ap.add_argument("--max-iter", type=int, default=40)
+    ap.add_argument("--max-iter", type=int, default=15)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", type=Path)
     a = ap.parse_args()
     grid = parse_grid(a.grid)
     pr = load_problem(ROOT / "problems" / "testrig.toml")
     model = BearingModel(pr, grid)
+    K = a.segments
 
-    # gradient / simulation cost ratio on the chain Ipopt differentiates
-    chain, a_ref, _ = ramp_chain(model, a.segments, samples_per_segment=a.samples)
-    u = ca.MX.sym("u", a.segments)
-    w, _, tq = chain(u)
-    jac = ca.Function("chain_jacobian", [u], [ca.jacobian(ca.vertcat(w, tq), u)])
-    u0 = np.linspace(1.5, 0.5, a.segments)
-    u0 *= a.segments / u0.sum()
-    chain(u0), jac(u0)  # warm-up (builds the sensitivity integrators)
+    # gradient / simulation cost ratio on the chain Ipopt differentiates (equal pieces, the
+    # fastest-ramp-like torques: full torque first, then about the friction at top speed)
+    chain, ramps = ramp_chain(model, K, samples_per_segment=a.samples)
+    d = np.full(K, ramps["start-up"] / K)
+    T0 = np.r_[10.0, np.full(K - 1, 0.4)]
+    Ts = ca.MX.sym("T", K)
+    o = chain(Ts, d)
+    jac = ca.Function("chain_jacobian", [Ts], [ca.jacobian(ca.vertcat(o[0], o[3]), Ts)])
+    chain(T0, d), jac(T0)  # warm-up (builds the sensitivity integrators)
     t_sim, t_jac = [], []
     for _ in range(a.repeats):
-        t = time.perf_counter(); chain(u0); t_sim.append(time.perf_counter() - t)
-        t = time.perf_counter(); jac(u0); t_jac.append(time.perf_counter() - t)
+        t = time.perf_counter(); chain(T0, d); t_sim.append(time.perf_counter() - t)
+        t = time.perf_counter(); jac(T0); t_jac.append(time.perf_counter() - t)
     sim, jc = float(np.median(t_sim)), float(np.median(t_jac))
-    print(f"grid {a.grid}, {a.segments} segments: chain integration {sim:.3f} s, Jacobian "
-          f"{jc:.3f} s, ratio {jc / sim:.1f}")
+    print(f"grid {a.grid}, {K} pieces: chain integration {sim:.3f} s, Jacobian {jc:.3f} s "
+          f"({K} directions), ratio {jc / sim:.1f} ({jc / sim / K:.1f} per direction)", flush=True)
 
     t = time.perf_counter()
-    opt = optimise_ramp(pr, a.segments, model=model, samples_per_segment=a.samples,
+    opt = optimise_ramp(pr, K, model=model, samples_per_segment=a.samples,
                         ipopt_options={"max_iter": a.max_iter}, progress=True)
     wall = time.perf_counter() - t
     print(opt)
-    rec = dict(grid=a.grid, segments=a.segments, samples_per_segment=a.samples,
+    t = time.perf_counter()
+    cmp = compare_ramps(pr, opt, model)
+    t_cmp = time.perf_counter() - t
+    for name, r in sorted(cmp.items(), key=lambda kv: kv[1]["wear"]):
+        print(f"  {name:16s} {r['wear']:.5g} m^3  peak {r['max_drive_torque']:.4f} N m  "
+              f"{'keeps' if r['feasible'] else 'exceeds'} the limit")
+    rec = dict(grid=a.grid, segments=K, samples_per_segment=a.samples,
+               load_average=os.getloadavg(), cpu_count=os.cpu_count(),
                chain_seconds=sim, jacobian_seconds=jc, jacobian_to_simulation=jc / sim,
                iterations=opt.iterations, ipopt_status=opt.ipopt_status,
                ipopt_wall=opt.wall_time, ipopt_cpu=opt.cpu_time,
                seconds_per_iteration=opt.wall_time / max(opt.iterations, 1),
-               end_to_end_wall=wall, wear_volume=opt.wear_volume,
+               end_to_end_wall=wall, compare_wall=t_cmp, wear_volume=opt.wear_volume,
+               resimulated_wear_volume=opt.resimulated.get("phase_wear_volume"),
                baseline_wear_volume=opt.baseline_wear_volume,
                fastest_ramp_wear_volume=opt.fastest_ramp_wear_volume,
                wear_reduction=opt.wear_reduction,
                resimulated_relative_difference=opt.resimulated.get("relative_difference"),
-               accelerations=opt.accelerations.tolist())
+               max_drive_torque_resimulated=opt.resimulated.get("max_drive_torque_resimulated"),
+               drive_torques=opt.drive_torques.tolist(), durations=opt.durations.tolist(),
+               hand_made={k: v["wear"] for k, v in cmp.items()},
+               hand_made_feasible={k: v["feasible"] for k, v in cmp.items()})
     print(json.dumps(rec, indent=2))
     if a.json:
         a.json.write_text(json.dumps(rec, indent=2) + "\n")

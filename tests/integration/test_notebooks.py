@@ -233,3 +233,82 @@ def test_wear_notebook_saved_without_outputs():
     dirty = [i for i, c in enumerate(nb.cells)
              if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
     assert not dirty, f"cells {dirty} have outputs: clear them before committing"
+
+
+# ----------------------------------------------------------------------------------------------
+# notebooks/03_optimal_ramps.ipynb
+# ----------------------------------------------------------------------------------------------
+import os  # noqa: E402
+
+RAMPS_NOTEBOOK = ROOT / "notebooks" / "03_optimal_ramps.ipynb"
+# a small case: 12 x 4, 2 pieces, 3 Ipopt iterations per solve (each iteration is one ramp
+# integration plus a 2-direction forward-sensitivity Jacobian), sweeps of one infeasible and one
+# or two feasible points; about 40 s on a loaded machine
+RAMPS_ENV = {"JBOPT_NOTEBOOK_GRID": "12x4", "JBOPT_NOTEBOOK_SEGMENTS": "2",
+             "JBOPT_NOTEBOOK_MAX_ITER": "3", "JBOPT_NOTEBOOK_RAMP_TIMES": "0.1,0.3",
+             "JBOPT_NOTEBOOK_TORQUE_LIMITS": "0.5,10"}
+RAMPS_CHECK_CELL = f"""
+import json
+print({MARK!r} + json.dumps(summary))
+"""
+
+
+@pytest.fixture(scope="module")
+def executed_ramps(tmp_path_factory):
+    """notebooks/03_optimal_ramps.ipynb executed on the small case of RAMPS_ENV."""
+    nb = nbformat.read(RAMPS_NOTEBOOK, as_version=4)
+    nb.cells.insert(0, nbformat.v4.new_code_cell(SETUP_CELL))
+    nb.cells.append(nbformat.v4.new_code_cell(RAMPS_CHECK_CELL))
+    spec_dir = tmp_path_factory.mktemp("kernels_ramps")
+    with tempfile.TemporaryDirectory(prefix="jbnb") as ipc:
+        km = _kernel_manager(spec_dir, ipc)
+        km.kernel_spec.env.update(RAMPS_ENV)
+        # the kernel imports the jbopt of this checkout, also where an installed (editable)
+        # jbopt points to another one
+        km.kernel_spec.env["PYTHONPATH"] = os.pathsep.join(
+            p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
+        client = nbclient.NotebookClient(
+            nb, km=km, timeout=CELL_TIMEOUT, startup_timeout=120,
+            resources={"metadata": {"path": str(RAMPS_NOTEBOOK.parent)}},
+        )
+        client.execute()
+    # as for notebook 02: collect jupyter_client's channel sockets here, not at session end
+    del client, km
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gc.collect()
+    out = _stream_text(nb.cells[-1], "stdout")
+    line = next(ln for ln in out.splitlines() if ln.startswith(MARK))
+    return nb, json.loads(line[len(MARK):])
+
+
+def test_optimal_ramps_notebook(executed_ramps):
+    nb, v = executed_ramps
+    assert v["grid"] == [12, 4] and v["segments"] == 2  # the environment arrived
+    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
+    noisy = {i: t for i, t in noisy.items() if t.strip()}
+    assert not noisy, f"cells wrote to stderr: {noisy}"
+    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
+                 for o in c.outputs)
+    assert images >= 3, f"only {images} figures rendered"
+    # the physics the notebook explains (reasons and tolerances as in test_optimise.py)
+    assert v["first_piece_at_limit"]  # full torque from rest, through the mixed regime
+    assert v["wear_optimum"] < v["wear_linear"]
+    # the drive torque is the piece's torque: the limit holds to round-off at re-simulation
+    assert v["max_drive_torque_resimulated"] <= v["torque_limit"] * (1 + 1e-9)
+    # no feasible hand-made ramp of the same duration wears less (2e-3: twice the wear's
+    # integration error of one simulate_cycle run, measured <= 8.4e-4 on 12 x 4)
+    assert v["hand_made_ratio"] >= 1 - 2e-3
+    tr = v["tradeoff"]
+    assert tr["ramp_time_feasible"] == [False, True]
+    assert tr["torque_limit_feasible"] == [False, True]
+    assert tr["ramp_time_status"][0].startswith("infeasible: ramp_time = 0.1 s")
+    assert 0.157 < tr["smallest_feasible_ramp_time"] < 0.3  # J w / T_max < t_fast < 0.3 s
+
+
+def test_ramps_notebook_saved_without_outputs():
+    nb = nbformat.read(RAMPS_NOTEBOOK, as_version=4)
+    nbformat.validate(nb)
+    dirty = [i for i, c in enumerate(nb.cells)
+             if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
+    assert not dirty, f"cells {dirty} have outputs: clear them before committing"

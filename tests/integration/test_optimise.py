@@ -199,12 +199,12 @@ def test_optimal_start_and_stop_together(rig, model):
 def test_tradeoff_records_infeasible_points_and_the_front(rig, model, tmp_path):
     J, w = rig.shaft.polar_inertia, rig.cycle.top_speed
     mu_wr = breakaway_torque(rig)
-    tr = tradeoff(rig, ramp_times=[0.1, 0.3, 0.5], torque_limits=[0.5, 5.0, 10.0], segments=2,
+    tr = tradeoff(rig, ramp_times=[0.1, 0.3, 0.5], torque_limits=[0.5, 5.0], segments=2,
                   model=model, ipopt_options={"max_iter": 2}, fastest=False)
     assert isinstance(tr, TradeOff)
     # 0.1 s is below the fastest ramp at 10 N m (> J ω / T_max = 0.157 s); 0.5 N m < μWR
     assert tr.ramp_time_feasible.tolist() == [False, True, True]
-    assert tr.torque_limit_feasible.tolist() == [False, True, True]
+    assert tr.torque_limit_feasible.tolist() == [False, True]
     assert tr.ramp_time_status[0].startswith("infeasible: ramp_time = 0.1 s")
     assert tr.torque_limit_status[0].startswith("infeasible: torque_limit = 0.5 N m")
     assert J * w / 10 < tr.smallest_feasible_ramp_time < 0.3
@@ -215,9 +215,10 @@ def test_tradeoff_records_infeasible_points_and_the_front(rig, model, tmp_path):
     assert np.all(tr.ramp_time_violation[ok] < 1e-3)
     assert np.all(tr.torque_limit_violation[tr.torque_limit_feasible] < 1e-3)
     assert np.all(tr.ramp_time_wear[ok] < tr.ramp_time_linear_wear[ok])
-    # more torque, less wear: the optimum crosses the mixed regime faster (the difference 5 vs
-    # 10 N m is tens of %, far above the 1e-3 integration error)
-    assert tr.torque_limit_wear[2] < tr.torque_limit_wear[1]
+    # more torque, less wear: the optimum crosses the mixed regime faster (5 N m at 0.5 s
+    # against the ramp sweep's 10 N m at 0.5 s: tens of %, far above the 1e-3 integration error)
+    assert tr.ramp_time == 0.5 and tr.torque_limit == 10.0
+    assert tr.ramp_time_wear[2] < 0.9 * tr.torque_limit_wear[1]
     # the ramp time barely matters once full torque carries the shaft through the mixed regime
     # in the first piece (both 0.15 s and 0.25 s > lift-off at ~0.03 s): within 2 %, while the
     # linear ramp's wear grows with its duration
