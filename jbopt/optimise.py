@@ -181,7 +181,8 @@ class RampOptimum:
             lines.append(f"  {f'fastest ramp ({self.fastest_ramp_time:.3g} s)':26s}"
                          f"{self.fastest_ramp_wear_volume:14.4g} m^3")
         if rs:
-            lines.append(f"  {'re-simulated optimum':26s}{rs.get('phase_wear_volume', np.nan):14.4g}"
+            lines.append(f"  {'re-simulated optimum':26s}"
+                         f"{rs.get('phase_wear_volume', np.nan):14.4g}"
                          f" m^3   (rel. difference {rs.get('relative_difference', np.nan):.2e}; "
                          f"max drive torque {rs.get('max_drive_torque_resimulated', np.nan):.6g} "
                          "N m)")
@@ -563,6 +564,47 @@ def _fastest_start(plan, K, T_max, fast, J, w_top, mu_wr, durations):
     return tq, durations.copy()
 
 
+def _speed_at(ramp, t, w0):
+    """Speed [rad/s] at times t of a prescribed ramp (Segments of linear acceleration)."""
+    t = np.asarray(t, float)
+    w, t0, out = w0, 0.0, np.full(t.shape, np.nan)
+    for seg in ramp:
+        tau = np.clip(t - t0, 0, seg.duration)
+        inside = (t >= t0) & (t <= t0 + seg.duration + 1e-15)
+        slope = (seg.accel_end - seg.accel_start) / seg.duration
+        val = w + seg.accel_start * tau + 0.5 * slope * tau ** 2
+        out = np.where(inside & np.isnan(out), val, out)
+        w += 0.5 * (seg.accel_start + seg.accel_end) * seg.duration
+        t0 += seg.duration
+    return np.where(np.isnan(out), w, out)
+
+
+def _hand_made_starts(problem, plan, phase, T_max, J, durations, chain, tq_fast, hi, lo):
+    """The hand-made ramps of :func:`hand_made_ramps` as start points on the pieces:
+    T_k = J·Δω_k/d_k + M_f(ω̄_k), the friction read as a function of speed off the chain at the
+    fastest-ramp start, then the last piece's torque corrected by one Newton step (∂ω_end/∂T
+    ≈ d/J) so that the ramp ends at its target speed. One or two chain integrations each."""
+    w_top = problem.cycle.top_speed
+    T_r = plan.ramp_times[phase]
+    with _quiet_stdout():
+        r = chain(tq_fast, durations)
+    ws, mf = np.asarray(r[3]).ravel(), np.asarray(r[4]).ravel()
+    order = np.argsort(ws)
+    knots = np.r_[0.0, np.cumsum(durations)]
+    target = w_top if phase == "start-up" else 0.0
+    out = {}
+    for name, ramp in hand_made_ramps(problem, T_r, T_max, phase).items():
+        wk = _speed_at(ramp, knots, 0.0 if phase == "start-up" else w_top)
+        wbar = 0.5 * (wk[1:] + wk[:-1])
+        tq = J * np.diff(wk) / durations + np.interp(wbar, ws[order], mf[order])
+        tq = np.clip(tq, lo, hi)
+        with _quiet_stdout():
+            end = float(np.asarray(chain(tq, durations)[5]).ravel()[0])
+        tq[-1] = np.clip(tq[-1] + (target - end) * J / durations[-1], lo[-1], hi[-1])
+        out[f"hand-made {name}"] = (tq, durations.copy())
+    return out
+
+
 def _constant_start(plan, T_max, J, w_top, mu_wr, durations):
     """All pieces at the constant torque J·ω/T plus about half the breakaway friction."""
     tq = np.zeros(plan.n_opt)
@@ -769,7 +811,8 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
         ubg.append(np.full(piece.size, hi / a_max))
         names += ["acceleration"] * piece.size
     G = ca.vertcat(*g)
-    lbg, ubg = np.concatenate([np.ravel(q) for q in lbg]), np.concatenate([np.ravel(q) for q in ubg])
+    lbg = np.concatenate([np.ravel(q) for q in lbg])
+    ubg = np.concatenate([np.ravel(q) for q in ubg])
     up = np.array([b[2] == "start-up" for b in plan.blocks if b[0] == "opt"])
     lbx = np.r_[np.where(up, 0.0, -1.0), np.full(nv, MIN_DURATION), -np.inf]
     ubx = np.r_[np.full(plan.n_opt, 1.0), np.full(nv, float(K)), np.inf]
@@ -798,6 +841,10 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
              "constant torque": _constant_start(plan, T_max, J, w_top, mu_wr, d_ref)}
     if initial is not None:
         cands["initial"] = _initial_guess(initial, plan, T_max, K)
+    if phase != "both" and K >= 2:
+        cands.update(_hand_made_starts(problem, plan, phase, T_max, J, d_ref, chain,
+                                       cands["fastest ramp"][0], ubx[:plan.n_opt] * T_max,
+                                       lbx[:plan.n_opt] * T_max))
     scored = []
     for name, (tq0, du0) in cands.items():
         x_0 = np.r_[np.clip(tq0 / T_max, lbx[:plan.n_opt], ubx[:plan.n_opt]),
@@ -953,18 +1000,22 @@ def _phase_wear(summary, phase):
                          "wear_volume_stopping" if phase == "stopping" else "wear_volume"])
 
 
-def _ramp_windows(problem, segments, phase):
-    """(start, end) times [s] of the optimised ramp(s) in a cycle of Segments."""
-    wins, t = [], 0.0
-    cur = None
+def _ramp_windows(segments, phase, pieces):
+    """(start, end, phase) times [s] of the optimised ramp(s) in a cycle of Segments: the first
+    ``pieces`` torque-driven segments of each optimised phase (not the torque-free rest)."""
+    wins, t, count = {}, 0.0, {}
     for seg in segments:
-        if seg.torque_driven and (phase == "both" or seg.phase == phase):
-            if cur is None or cur[2] != seg.phase:
-                cur = [t, t, seg.phase]
-                wins.append(cur)
-            cur[1] = t + seg.duration
+        if seg.torque_driven and (phase == "both" or seg.phase == phase) and \
+                count.get(seg.phase, 0) < pieces:
+            count[seg.phase] = count.get(seg.phase, 0) + 1
+            a = wins.get(seg.phase, (t, t))[0]
+            wins[seg.phase] = (a, t + seg.duration)
         t += seg.duration
-    return [(a, b, ph) for a, b, ph in wins]
+    return [(a, b, ph) for ph, (a, b) in wins.items()]
+
+
+def _pieces(opt):
+    return len(opt.durations) // (2 if opt.phase == "both" else 1)
 
 
 def resimulate_optimum(problem, opt: RampOptimum, model=None, keep=False):
@@ -982,7 +1033,7 @@ def resimulate_optimum(problem, opt: RampOptimum, model=None, keep=False):
     w_rad = res.speed_rpm * np.pi / 30
     sel = np.zeros(res.t.size, bool)
     ends = {}
-    for a, b, ph in _ramp_windows(problem, opt.segments, opt.phase):
+    for a, b, ph in _ramp_windows(opt.segments, opt.phase, _pieces(opt)):
         sel |= (res.t >= a) & (res.t <= b)
         ends[ph] = float(np.interp(b, res.t, w_rad))
     s["max_drive_torque_resimulated"] = float(np.max(np.abs(res.drive_torque[sel])))
@@ -1005,7 +1056,8 @@ def baseline_cycle(problem, opt: RampOptimum, model=None):
     else:
         dts = np.full(K, opt.ramp_time / K)
         lin = np.full(K, (w if opt.phase == "start-up" else -w) / opt.ramp_time)
-    return simulate_cycle(problem, model=model, segments=cycle_segments(problem, lin, opt.phase, dts),
+    return simulate_cycle(problem, model=model,
+                          segments=cycle_segments(problem, lin, opt.phase, dts),
                           grid=None if model is not None else opt.grid)
 
 
@@ -1032,7 +1084,7 @@ def plot_optimum(opt: RampOptimum, baseline=None, path=None):
     ax = fig.subplots(2, 3).ravel()
     cyc = opt.resimulated_cycle
     series = [("optimum", cyc, "C0")] + ([("linear ramp", baseline, "C1")] if baseline else [])
-    wins = _ramp_windows(None, opt.segments, opt.phase)
+    wins = _ramp_windows(opt.segments, opt.phase, _pieces(opt))
     if opt.phase == "stopping":
         t0 = wins[0][0]
         t_end = t0 + opt.ramp_time * 1.3
@@ -1076,7 +1128,8 @@ def wear_of_profile(problem, accelerations, phase="start-up", ramp_time=None, mo
     acc = np.asarray(accelerations, float)
     T = (c.ramp_up if phase == "start-up" else c.ramp_down) if ramp_time is None else ramp_time
     dts = np.full(acc.size, T / acc.size) if durations is None else np.asarray(durations, float)
-    res = simulate_cycle(problem, grid, model=model, segments=cycle_segments(problem, acc, phase, dts))
+    res = simulate_cycle(problem, grid, model=model,
+                         segments=cycle_segments(problem, acc, phase, dts))
     return _phase_wear(res.summary, phase)
 
 

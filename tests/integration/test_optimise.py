@@ -180,7 +180,7 @@ def test_optimal_stop(rig, model):
 
 def test_optimal_start_and_stop_together(rig, model):
     o = optimise_ramp(rig, segments=2, model=model, phase="both", progress=False,
-                      ipopt_options={"max_iter": 3})
+                      ipopt_options={"max_iter": 2})
     rs, w = o.resimulated, rig.cycle.top_speed
     assert o.drive_torques.size == 4 and o.times.size == 6
     assert np.all(o.drive_torques[:2] >= 0) and np.all(np.abs(o.drive_torques) <= o.torque_limit)
