@@ -299,6 +299,11 @@ def test_optimal_ramps_notebook(executed_ramps):
     # no feasible hand-made ramp of the same duration wears less (2e-3: twice the wear's
     # integration error of one simulate_cycle run, measured <= 8.4e-4 on 12 x 4)
     assert v["hand_made_ratio"] >= 1 - 2e-3
+    # what the notebook's text rests on: the wear is made before lift-off, and the lift-off
+    # speed grows with the acceleration (820 vs 600 rpm on 12 x 4, measured)
+    lo = v["liftoff"]
+    assert lo["linear"]["wear_before_lift_off"] > 0.99
+    assert lo["fastest"]["lift_off_rpm"] > lo["linear"]["lift_off_rpm"]
     tr = v["tradeoff"]
     assert tr["ramp_time_feasible"] == [False, True]
     assert tr["torque_limit_feasible"] == [False, True]
