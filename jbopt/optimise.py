@@ -816,14 +816,16 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
     up = np.array([b[2] == "start-up" for b in plan.blocks if b[0] == "opt"])
     lbx = np.r_[np.where(up, 0.0, -1.0), np.full(nv, MIN_DURATION), -np.inf]
     ubx = np.r_[np.full(plan.n_opt, 1.0), np.full(nv, float(K)), np.inf]
-    # Stopping: the objective is an integral computed at the problem's rtol (1e-4), so it and
-    # its gradient are resolved to ~1e-4 relative and no better: an iterate whose objective
-    # changes by < 1e-4 over two iterations while the end speed is met to 1e-5 of ω_top (the
-    # re-simulation reproduces it to ~5e-6) is as good as the model can tell ("acceptable");
-    # a tight tol for the rare clean convergence.
+    # Stopping: the objective is an integral computed at the problem's rtol (1e-4); the wear of
+    # a start is resolved to ~1e-3 relative and no better (rtol 1e-4 against 1e-6: up to 8.4e-4,
+    # measured on 12x4 over seven ramps). An iterate whose objective changes by < 1e-3 over two
+    # iterations while the end speed is met to 1e-5 of ω_top (the re-simulation reproduces it to
+    # ~5e-6) is as good as the model can tell ("acceptable"). A tight tol for the rare clean
+    # convergence. (Some cases still run to max_iter in the noise: 16x4, 4 pieces, 40 iterations
+    # from the fastest-ramp start, wear unchanged to 1e-5.)
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.tol": 1e-6,
             "ipopt.acceptable_tol": 1e-2, "ipopt.acceptable_iter": 2,
-            "ipopt.acceptable_obj_change_tol": 1e-4, "ipopt.acceptable_constr_viol_tol": 1e-5,
+            "ipopt.acceptable_obj_change_tol": 1e-3, "ipopt.acceptable_constr_viol_tol": 1e-5,
             "ipopt.max_iter": 40,
             "ipopt.print_level": 5 if progress else 0, "print_time": bool(progress),
             "ipopt.sb": "yes", "ipopt.nlp_scaling_method": "none"}
