@@ -8,12 +8,17 @@ Pipeline (each stage prints itself)::
     simulate_cycle(problem)       → CycleResult    (IDAS, one start–stop cycle from rest)
     grow_wear(problem, cycles)    → WearResult     (wear scar over many cycles, in blocks)
     optimise_ramp(problem)        → RampOptimum    (Ipopt over IDAS sensitivities)
+    tradeoff(problem, ...)        → TradeOff       (warm-started optimum fronts)
+
+Elastic shell and shaft: jbopt.elastic (compliance operators, the problem's [elasticity]).
 """
 from importlib.metadata import PackageNotFoundError, version
 
 from jbopt.cycle import CycleError, Segment, simulate_cycle  # noqa: F401
 from jbopt.model import BearingModel  # noqa: F401
-from jbopt.optimise import RampOptimum, optimise_ramp  # noqa: F401
+from jbopt.optimise import (  # noqa: F401
+    RampOptimum, TradeOff, compare_ramps, hand_made_ramps, optimise_ramp, plot_tradeoff, tradeoff,
+)
 from jbopt.problem import ProblemError, load_problem  # noqa: F401
 from jbopt.results import CycleResult, SteadyState  # noqa: F401
 from jbopt.steady import steady_state  # noqa: F401
