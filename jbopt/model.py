@@ -522,11 +522,14 @@ class BearingModel:
         pressures fall with the gap. Newton is unrolled in the expression graph on the whole
         column at once, with the laws and their derivatives from one contact table (from u = b
         the residual is negative and concave in u, so the iterates rise monotonically to the
-        root). The iterations carry no derivatives (stop_diff); the root gets the exact first
-        derivatives of the implicit function, du/dx = −g_x/g_u, from one first-order term. So the
-        local compliance adds no state and leaves the Jacobian's sparsity as it is: a state per
-        cell would sit after the film block in IDAS's [x; z] ordering and fill its LU (13x
-        slower cycles, measured); a CasADi rootfinder per cell costs 60x the rigid residual.
+        root). The derivatives are those of the unrolled iterations (algorithmic
+        differentiation), which converge to the implicit function's, du/dx = −g_x/g_u, as fast as
+        the iterates converge to the root. So the local compliance adds no state and leaves the
+        Jacobian's sparsity as it is: a state per cell would sit after the film block in IDAS's
+        [x; z] ordering and fill its LU (13x slower cycles, measured); a CasADi rootfinder per
+        cell costs 60x the rigid residual; holding the iterations' derivatives back with
+        ca.stop_diff and adding the implicit derivative as a first-order term gave the same
+        Jacobians but made IDAS's forward sensitivities 100-300x slower (measured, CasADi 3.8).
         Returns (u, residual of the local equation at the root, in units of c).
         """
         c, beta, wth = self.clearance, self.bulk_modulus, self.cavitation_width
@@ -566,19 +569,8 @@ class BearingModel:
         for _ in range(LOCAL_NEWTON_ITERATIONS):
             g, dg = residual(vi)[:2]
             vi = vi - g / dg
-        # the root as a value without derivatives plus its first-order dependence on the inputs
-        # with frozen coefficients: value v, derivative −(g_s ds + g_hr dh_r + g_b db + g_k dk)/g_v
-        # (implicit function theorem), the cheapest derivative graph there is
-        vi = ca.stop_diff(vi, 1)
-        g, dg, dp_ds, P = (ca.stop_diff(e, 1) if isinstance(e, ca.MX) else e
-                           for e in residual(vi))
-
-        def delta(e):  # value 0, derivative de
-            return e - ca.stop_diff(e, 1) if isinstance(e, ca.MX) else 0
-
-        dv = -(-k / c * dp_ds * delta(s_or_p) + (dg - 1) / c * delta(h_rigid)
-               - delta(b) / c - P / c * delta(k)) / dg
-        return c * (vi + dv), g
+        g = residual(vi)[0]
+        return c * vi, g
 
     def _elastic_gap(self, h_rigid, s_free, pressure_free, z, scale):
         """The gap h = h_rigid + u with the elastic opening u of every cell (CasADi column)."""

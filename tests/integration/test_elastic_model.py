@@ -261,3 +261,41 @@ def test_elastic_test_rig_cycle(rig, rig_elastic):
     assert f["elastic_deformation"].max() > 0.05 * rig.surfaces.combined_rms_roughness
     assert e.wear_depth.max() < r.wear_depth.max()
     assert e.wear_volume[-1] == pytest.approx(r.wear_volume[-1], rel=0.2)
+
+
+def test_forward_sensitivity_of_an_elastic_segment_matches_central_differences(rig):
+    """IDAS forward sensitivities through the local elastic gap (the unrolled per-cell Newton's
+    derivatives) against central differences of the same integrator: d(shaft position,
+    speed, wear)/d(drive torque) over 50 ms of a torque-driven start on a polymer liner.
+
+    Tolerance 2e-3 of each output's sensitivity scale: the integrator runs at rtol 1e-7 here
+    (tighter tolerances fail at the very first step of this stiff start, a known IDAS limit), so
+    the central differences (step 1e-2 of the torque) carry ~1e-7/1e-2·few = 1e-5 relative noise
+    plus the sensitivities' own error control."""
+    import casadi as ca
+
+    from jbopt.cycle import _quiet_stdout
+
+    model = BearingModel(_liner(rig, 2e-3, 2e9, 0.4), (12, 2))
+    L = model.layout
+    x0, z0 = rest_equilibrium(model)
+    opts = {"abstol": 1e-10, "reltol": 1e-7, "linear_solver": "csparse", "calc_ic": False,
+            "max_num_steps": 100000, "suppress_algebraic": True}
+    with _quiet_stdout():
+        F = ca.integrator("seg", "idas", model.dae, 0.0, [1.0], opts)
+    T = ca.MX.sym("T")
+    pv = ca.MX(model.parameters(duration=0.05, torque_driven=True))
+    pv[L.p_index("drive_torque")] = T
+    out = F(x0=x0, z0=z0, p=pv)
+    y = ca.vertcat(out["xf"][L.eccentricity], out["xf"][L.speed],
+                   out["qf"][L.q_index("wear_volume")] / 1e-16)
+    f = ca.Function("f", [T], [y, ca.jacobian(y, T)])
+    with _quiet_stdout():
+        _, dy = f(8.0)
+        yp, _ = f(8.0 + 8e-2)
+        ym, _ = f(8.0 - 8e-2)
+    fd = (np.asarray(yp) - np.asarray(ym)).ravel() / 16e-2
+    dy = np.asarray(dy).ravel()
+    assert np.all(np.isfinite(dy)) and np.abs(dy).max() > 0
+    for i in range(len(dy)):  # each output against its own scale
+        assert dy[i] == pytest.approx(fd[i], rel=2e-3, abs=1e-12), (i, dy, fd)
