@@ -239,7 +239,6 @@ def test_compliant_liner_lowers_the_peak_film_pressure(rig):
     s_e = steady_state(soft, 3000, grid=grid)
     assert s_e.max_film_pressure < 0.97 * s_r.max_film_pressure
     k = thin_liner_compliance(BearingModel(soft, grid).grid, 2e-3, 10e9, 0.35).local[0]
-    u_peak = s_e.film_thickness.ravel()[np.argmax(s_e.film_pressure)]  # noqa: F841
     model = BearingModel(soft, grid)
     o = evaluate_outputs(model, s_e.x, s_e.z, model.parameters())
     u = o["elastic_deformation"]
