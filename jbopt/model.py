@@ -39,11 +39,13 @@ CasADi's coloured Jacobian and the sparse LU factors cost O(N²); partial sums k
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from jbopt.elastic import _casadi_matrix
 from jbopt.grid import FilmGrid
 from jbopt.laws import contact as gt
 from jbopt.laws import flow_factors as pc
@@ -110,14 +112,7 @@ class _LawTable:
 
         values = laws(grid)  # N_OUT x n
         self.spline = ca.interpolant("laws", "bspline", [grid], values.ravel(order="F"))
-        # contact table for the local elastic gap's Newton iterations: F_5/2, dF_5/2/dH, h_T/σ,
-        # dh_T/dh = Φ(H) (central differences of the laws, step 1e-6, on the same knots)
-        dH = 1e-6
-        f52 = lambda H: np.asarray(gt.greenwood_tripp_f52(H), float).ravel()  # noqa: E731
-        hts = lambda H: np.asarray(pc.expected_gap(H, 1.0), float).ravel()  # noqa: E731
-        cvals = np.vstack([f52(grid), (f52(grid + dH) - f52(grid - dH)) / (2 * dH), hts(grid),
-                           (hts(grid + dH) - hts(grid - dH)) / (2 * dH)])
-        self.contact = ca.interpolant("contact", "bspline", [grid], cvals.ravel(order="F"))
+        self._knots, self._f52 = grid, values[5]  # for the contact table, built on first use
         d = 1e-6
         ends = np.array([self.lo, self.lo + d, self.hi - d, self.hi])
         v = np.asarray(self.spline.map(4)(ends[None, :]))
@@ -132,6 +127,23 @@ class _LawTable:
         below = ca.fmin(H - self.lo, 0).T
         above = ca.fmax(H - self.hi, 0).T
         return inside + ca.DM(self.slope_lo) @ below + ca.DM(self.slope_hi) @ above
+
+    @functools.cached_property
+    def contact(self):
+        """Contact table of the local elastic gap's Newton iterations (elastic models only):
+        F_5/2, dF_5/2/dH, h_T/σ, dh_T/dh = Φ(H), central differences (step 1e-6) of the laws on
+        the same knots."""
+        grid, dH = self._knots, 1e-6
+
+        def f52(H):
+            return np.asarray(gt.greenwood_tripp_f52(H), float).ravel()
+
+        def hts(H):
+            return np.asarray(pc.expected_gap(H, 1.0), float).ravel()
+
+        cvals = np.vstack([self._f52, (f52(grid + dH) - f52(grid - dH)) / (2 * dH), hts(grid),
+                           (hts(grid + dH) - hts(grid - dH)) / (2 * dH)])
+        return ca.interpolant("contact", "bspline", [grid], cvals.ravel(order="F"))
 
     def contact_values(self, H):
         """(F_5/2, dF_5/2/dH, h_T/σ, Φ) columns for a column of H; outside the knots F continues
@@ -179,14 +191,6 @@ def _gap_guess_table(law_table):
 
 def _softplus(x):
     return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
-
-
-def _sparse_if_sparse(a):
-    """A DM of a 2-D array with its zeros structural when at most a quarter is non-zero (the
-    ring model's per-row Fourier modes), so products keep only the real dependencies."""
-    from scipy import sparse
-
-    return sparse.csc_matrix(a) if np.count_nonzero(a) <= 0.25 * a.size else a
 
 
 def _dae_compliance(compliance, n_cells):
@@ -347,7 +351,7 @@ class BearingModel:
             modes = np.asarray(cm.modes, float)
             s_k = np.max(np.abs(modes), axis=0)
             s_k[s_k == 0] = 1.0
-            self._modal_out = ca.DM(_sparse_if_sparse(modes / s_k))
+            self._modal_out = _casadi_matrix(modes / s_k)  # sparse for the ring's row modes
             self._modal_in = np.asarray(cm.weights, float) * s_k / self.clearance
         self._build()
 
@@ -435,18 +439,15 @@ class BearingModel:
         tot = zr[:, -1]
         return ca.vec(zr - prev - ring), tot[:2] * W, tot[2] * W * R, tot[3] * Q, tot[4] * Q
 
-    def expected_gap(self, q, wear, deformation=None):
-        """h_T of every cell for the shaft at q = e/c (numbers or CasADi symbols); the elastic
-        ``deformation`` [m] (gap opening per cell) is added to the nominal gap when given."""
+    def expected_gap(self, q, wear):
+        """h_T of every cell for the shaft at q = e/c (numbers or CasADi symbols), rigid
+        surfaces (an elastic model's gap is its film_fields' film_thickness)."""
         th = self.grid.cell_theta
         c = self.clearance
         if isinstance(q, (ca.MX, ca.SX)):
             h = c - c * q[0] * ca.DM(np.cos(th)) - c * q[1] * ca.DM(np.sin(th)) + wear
         else:
             h = c - c * q[0] * np.cos(th) - c * q[1] * np.sin(th) + np.asarray(wear).ravel()
-        if deformation is not None:
-            h = h + (deformation if isinstance(deformation, (ca.MX, ca.SX))
-                     else np.asarray(deformation, float).ravel())
         return h if self.smooth else pc.expected_gap(h, self.pair.sigma)
 
     # ------------------------------------------------------------------------------------------
@@ -501,17 +502,6 @@ class BearingModel:
                               shape=(m * ng, g.n_cells))
         return S
 
-    def _gap_and_contact(self, h):
-        """(h_T, p_a) of a column of nominal gaps h (the film's own laws, same code path)."""
-        if self.smooth:
-            return h, 0 * h
-        sigma, con = self.pair.sigma, self.problem.contact
-        if self.law_table is not None:
-            pa = con.elastic_factor * con.composite_modulus * self.law_table(h / sigma)[5, :].T
-        else:
-            pa = gt.asperity_pressure(h, sigma, con.elastic_factor, con.composite_modulus)
-        return pc.expected_gap(h, sigma), pa
-
     def _local_gap(self, h_rigid, s_or_p, b, k, given):
         """Gap opening u of every free cell with a local compliance k (columns):
 
@@ -547,14 +537,13 @@ class BearingModel:
             if given == "content":
                 y = (c * s_or_p / hT - 1) / wth
                 pres = beta * wth * _softplus(y)
-                sig = ca.exp(-_softplus(-y))  # logistic σ(y) = d softplus/dy
-                dpres = beta * sig * (-c * s_or_p / hT**2) * dhT  # ∂p/∂h
-                dpres_ds = beta * sig * c / hT  # ∂p/∂s
+                # ∂p/∂h, with the logistic σ(y) = d softplus/dy
+                dpres = beta * ca.exp(-_softplus(-y)) * (-c * s_or_p / hT**2) * dhT
             else:
-                pres, dpres, dpres_ds = s_or_p, 0, 1
+                pres, dpres = s_or_p, 0
             g = v - (k * (pres + pa) + b) / c
             dg = 1 - k * (dpres + dpa)
-            return g, dg, dpres_ds, pres + pa
+            return g, dg
 
         vi = b / c
         if not self.smooth:
@@ -567,20 +556,20 @@ class BearingModel:
             x0 = table.map(h_rigid.shape[0])(ca.horzcat(ca.log10(kappa), rc).T).T + (r - rc)
             vi = ca.fmax(vi, (sigma * x0 - h_rigid) / c)
         for _ in range(LOCAL_NEWTON_ITERATIONS):
-            g, dg = residual(vi)[:2]
+            g, dg = residual(vi)
             vi = vi - g / dg
-        g = residual(vi)[0]
-        return c * vi, g
+        return c * vi, residual(vi)[0]
 
     def _elastic_gap(self, h_rigid, s_free, pressure_free, z, scale):
-        """The gap h = h_rigid + u with the elastic opening u of every cell (CasADi column)."""
+        """The gap h = h_rigid + u with the elastic opening u of every cell (CasADi column), and
+        the largest residual of the local elastic equation (units of c; 0 without one)."""
         g, cm = self.grid, self.compliance
         free, sup = self.state_cells.tolist(), g.supply_cells.tolist()
         b = self.modal_deformation(z)
         if b is None:
             b = ca.DM.zeros(g.n_cells)
         if not np.any(cm.local):
-            return h_rigid + b
+            return h_rigid + b, ca.DM(0.0)
         if self.law_table is None and not self.smooth:
             raise ValueError("a local (thin-liner) compliance needs the law table (law_table=True)")
         k = scale * ca.DM(cm.local)
@@ -588,10 +577,9 @@ class BearingModel:
         given = "content" if pressure_free is None else "pressure"
         sp = s_free if pressure_free is None else pressure_free
         u[free], gap_res = self._local_gap(h_rigid[free], sp, b[free], k[free], given)
-        self._gap_residual = ca.mmax(ca.fabs(gap_res))  # read by film_fields, right after this call
         if sup:  # supply cells: prescribed pressure, recessed (no asperity contact)
             u[sup] = k[sup] * ca.DM(g.supply_pressure[sup]) + b[sup]
-        return h_rigid + u
+        return h_rigid + u, ca.mmax(ca.fabs(gap_res))
 
     # ------------------------------------------------------------------------------------------
     def film_fields(self, s_free, q, omega, wear, pressure_free=None, z=None,
@@ -615,9 +603,10 @@ class BearingModel:
         cos_t, sin_t = ca.DM(np.cos(th)), ca.DM(np.sin(th))
         h = c - c * q[0] * cos_t - c * q[1] * sin_t + wear
         h_rigid = h
-        self._gap_residual = ca.DM(0.0)
+        gap_residual = ca.DM(0.0)
         if self.compliance is not None:
-            h = self._elastic_gap(h_rigid, s_free, pressure_free, z, compliance_scale)
+            h, gap_residual = self._elastic_gap(h_rigid, s_free, pressure_free, z,
+                                                compliance_scale)
         U = omega * R
         pair = self.pair
         if self.smooth:
@@ -748,7 +737,7 @@ class BearingModel:
             "film_thickness": h,
             "elastic_deformation": h - h_rigid,
             # max |residual| of the local elastic equation (units of c) after the unrolled Newton
-            "elastic_gap_residual": self._gap_residual,
+            "elastic_gap_residual": gap_residual,
             "film_pressure": pres,
             "fill_ratio": fill,
             "asperity_pressure": pa,

@@ -261,7 +261,6 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
         return pseudo_transient_newton(fun, u0, mass, dt0=0.1 * dt0, tol=1e-9, max_iter=300,
                                        step_limit=limit, growth=(0.5, 2.0))
 
-    u0_template = np.zeros(L.n_film + 2 + nz)
     if guess is not None:
         try:
             sol = attempt(1.0, guess)
@@ -278,7 +277,7 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None):
         # cold: 51 iterations, against 135 from the rigid state (measured, 32 x 8, 3000 rpm)
         try:
             base, base_iters = solve_steady(_newtonian_model(model), omega, load, wear_depth)
-            base = np.r_[base, np.zeros(len(u0_template) - len(base))]
+            base = np.r_[base, np.zeros(L.n_film + 2 + nz - len(base))]
             sol = attempt(1.0, base)
             return sol.u, base_iters + sol.iterations
         except (NewtonError, EquilibriumError):
