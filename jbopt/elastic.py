@@ -32,7 +32,8 @@ __all__ = [
     "Compliance", "ComplianceFileError", "thin_liner_compliance", "constrained_modulus",
     "ring_compliance", "ring_mode_compliance", "layered_ring_mode_compliance",
     "shaft_mode_compliance", "fourier_modes",
-    "load_compliance", "save_compliance", "interpolation_matrix", "compliance_for",
+    "load_compliance", "read_compliance",
+    "save_compliance", "interpolation_matrix", "compliance_for",
     "HOUSINGS", "PLANES", "AXIAL",
 ]
 
@@ -707,7 +708,28 @@ def _grid_nodes(grid):
     return grid.theta, grid.y
 
 
+# (file identity, grid) -> Compliance: a problem's check and its model share one read
+_LOADED: dict = {}
+
+
 def load_compliance(path, grid) -> Compliance:
+    """:func:`read_compliance`, remembered for the same unchanged file and grid: loading a
+    problem checks its file on its grid, and building its model uses the same result (the
+    Compliance is frozen, its arrays read-only, so it is shared safely)."""
+    try:
+        st = os.stat(path)
+    except (OSError, TypeError):
+        return read_compliance(path, grid)  # reports the missing file as the reader does
+    key = (os.path.abspath(os.fspath(path)), st.st_mtime_ns, st.st_size, grid.circumferential,
+           grid.axial, grid.radius, grid.width, grid.theta.tobytes(), grid.y.tobytes())
+    if key not in _LOADED:
+        if len(_LOADED) >= 8:
+            _LOADED.pop(next(iter(_LOADED)))
+        _LOADED[key] = read_compliance(path, grid)
+    return _LOADED[key]
+
+
+def read_compliance(path, grid) -> Compliance:
     """Read a user compliance file (``.npz``) and map it onto the film grid.
 
     Format (docs/elastic.md): ``theta`` (nθ,) rad, strictly increasing, spanning less than one
