@@ -95,22 +95,20 @@ def _quantity_type(dimension: str, flag: str, positive: bool = True):
     return parse
 
 
-def _load_problem(path: str, prog: str):
-    """The problem, or None after a one-line message (missing file, bad key, bad value)."""
+def _load_problem(path: str, prog: str, grid=None):
+    """The problem, on ``grid`` (circumferential, axial) when given, or None after a one-line
+    message (missing file, bad key, bad value, a compliance file that does not fit the grid)."""
     from jbopt.problem import ProblemError, load_problem
 
     try:
-        return load_problem(path)
+        problem = load_problem(path)
+        return problem if grid is None else problem.with_grid(*grid)
     except ProblemError as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
     except OSError as err:
         print(f"{prog}: error: cannot read problem file {path!r}: {err.strerror or err}",
               file=sys.stderr)
     return None
-
-
-def _with_grid(problem, grid):
-    return problem if grid is None else problem.with_grid(*grid)
 
 
 def _say(quiet: bool, *lines):
@@ -151,10 +149,9 @@ def _write(result, out, problem, plots, prog) -> list[str]:
 
 
 def run_simulate(args, prog="jbopt simulate") -> int:
-    problem = _load_problem(args.problem, prog)
+    problem = _load_problem(args.problem, prog, args.grid)
     if problem is None:
         return EXIT_USAGE
-    problem = _with_grid(problem, args.grid)
     out = args.out if args.out is not None else Path("results") / problem.name
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -227,10 +224,9 @@ def _add_steady(sub):
 def run_steady(args, prog="jbopt steady") -> int:
     import math
 
-    problem = _load_problem(args.problem, prog)
+    problem = _load_problem(args.problem, prog, args.grid)
     if problem is None:
         return EXIT_USAGE
-    problem = _with_grid(problem, args.grid)
     from jbopt.newton import NewtonError
     from jbopt.steady import EquilibriumError, steady_state
 
@@ -339,10 +335,9 @@ def run_wear(args, prog="jbopt wear") -> int:
         if own is None:
             return EXIT_USAGE
         if args.problem is not None:
-            given = _load_problem(args.problem, prog)
+            given = _load_problem(args.problem, prog, args.grid or tuple(saved.grid_shape))
             if given is None:
                 return EXIT_USAGE
-            given = _with_grid(given, args.grid or tuple(saved.grid_shape))
             if given != own:
                 return usage(f"{args.problem}: differs from the problem of the saved run "
                              f"({out / ws.PROBLEM_FILE}); omit PROBLEM to continue that run")
@@ -362,10 +357,9 @@ def run_wear(args, prog="jbopt wear") -> int:
             return usage("the following arguments are required: PROBLEM (or --resume DIR)")
         if args.cycles is None:
             return usage("the following arguments are required: --cycles")
-        problem = _load_problem(args.problem, prog)
+        problem = _load_problem(args.problem, prog, args.grid)
         if problem is None:
             return EXIT_USAGE
-        problem = _with_grid(problem, args.grid)
         cycles = args.cycles
         fraction = args.block_fraction if args.block_fraction is not None else ws.BLOCK_FRACTION
         max_block = args.max_block
@@ -516,10 +510,9 @@ def _infeasible(problem, args, torque_limit) -> str | None:
 
 
 def run_optimise(args, prog="jbopt optimise") -> int:
-    problem = _load_problem(args.problem, prog)
+    problem = _load_problem(args.problem, prog, args.grid)
     if problem is None:
         return EXIT_USAGE
-    problem = _with_grid(problem, args.grid)
     if args.phase == "both" and args.ramp_time is not None:
         print(f"{prog}: error: argument --ramp-time: with --phase both the problem's "
               "cycle.ramp_up and cycle.ramp_down are the ramp times; optimise one phase or edit "
