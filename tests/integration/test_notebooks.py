@@ -91,42 +91,63 @@ def _stream_text(cell, name):
                    if o.get("output_type") == "stream" and o.get("name") == name)
 
 
-@pytest.fixture(scope="module")
-def executed(tmp_path_factory):
-    """The notebook after execution, and the checks' JSON printed by its hidden last cell."""
-    nb = nbformat.read(NOTEBOOK, as_version=4)
+def _execute(notebook: Path, check_cell: str, spec_dir: Path, env=None):
+    """Run ``notebook`` in a fresh kernel as a user does (warnings as errors, the kernel started
+    in notebooks/, the jbopt of this checkout), with ``env`` added to the kernel's environment;
+    returns the executed notebook and the JSON its hidden last cell (``check_cell``) printed."""
+    nb = nbformat.read(notebook, as_version=4)
     nb.cells.insert(0, nbformat.v4.new_code_cell(SETUP_CELL))
-    nb.cells.append(nbformat.v4.new_code_cell(CHECK_CELL))
-    spec_dir = tmp_path_factory.mktemp("kernels")
+    nb.cells.append(nbformat.v4.new_code_cell(check_cell))
     with tempfile.TemporaryDirectory(prefix="jbnb") as ipc_dir:
+        km = _kernel_manager(spec_dir, ipc_dir)
+        km.kernel_spec.env.update(env or {})
+        # the kernel imports the jbopt of this checkout, also where an installed (editable)
+        # jbopt points to another one
+        km.kernel_spec.env["PYTHONPATH"] = os.pathsep.join(
+            p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
         client = nbclient.NotebookClient(
-            nb, km=_kernel_manager(spec_dir, ipc_dir), timeout=CELL_TIMEOUT, startup_timeout=120,
-            # the kernel starts in notebooks/, as when the user opens the notebook there
-            resources={"metadata": {"path": str(NOTEBOOK.parent)}},
+            nb, km=km, timeout=CELL_TIMEOUT, startup_timeout=120,
+            resources={"metadata": {"path": str(notebook.parent)}},
         )
         # raises CellExecutionError (with the cell's traceback) on any error; cleanup_kc: shut
         # the kernel down and close the client's sockets even though the test made the kernel
         # manager (nbclient otherwise leaves both to their owner: unclosed zmq sockets would raise
         # ResourceWarnings at exit, which filterwarnings = "error" turns into a failed session)
         client.execute(cleanup_kc=True)
+    # jupyter_client may leave channel sockets to the garbage collector; collect them here,
+    # where their ResourceWarning can be ignored, instead of at the end of the session
+    del client, km
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        gc.collect()
     out = _stream_text(nb.cells[-1], "stdout")
     line = next(ln for ln in out.splitlines() if ln.startswith(MARK))
     return nb, json.loads(line[len(MARK):])
+
+
+def _assert_clean_run(nb, min_images: int):
+    """Nothing on stderr (warnings already raise; this catches other noise, e.g. native solver
+    banners or a progress bar that falls back to text), and the figures rendered (bare Figures
+    only display as images with the inline backend)."""
+    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
+    noisy = {i: t for i, t in noisy.items() if t.strip()}
+    assert not noisy, f"cells wrote to stderr: {noisy}"
+    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
+                 for o in c.outputs)
+    assert images >= min_images, f"only {images} figures rendered"
+
+
+@pytest.fixture(scope="module")
+def executed(tmp_path_factory):
+    """The notebook after execution, and the checks' JSON printed by its hidden last cell."""
+    return _execute(NOTEBOOK, CHECK_CELL, tmp_path_factory.mktemp("kernels"))
 
 
 def test_start_stop_notebook(executed):
     nb, v = executed
     # it ran on the grid the test asked for: the environment reached the kernel
     assert v["grid"] == [24, 6]
-    # a clean run: nothing on stderr (warnings already raise; this catches other noise, e.g.
-    # native solver banners or a progress bar that falls back to text)
-    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
-    noisy = {i: t for i, t in noisy.items() if t.strip()}
-    assert not noisy, f"cells wrote to stderr: {noisy}"
-    # the figures were rendered (bare Figures only display as images with the inline backend)
-    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
-                 for o in c.outputs)
-    assert images >= 9, f"only {images} figures rendered"
+    _assert_clean_run(nb, min_images=9)
 
     s = v["summary"]
     assert s["complete"]
@@ -204,40 +225,14 @@ print({MARK!r} + json.dumps(summary))
 @pytest.fixture(scope="module")
 def executed_wear(tmp_path_factory):
     """notebooks/02_wear_scar.ipynb executed on 24 x 6 and 600 cycles (~20 s)."""
-    nb = nbformat.read(WEAR_NOTEBOOK, as_version=4)
-    nb.cells.insert(0, nbformat.v4.new_code_cell(SETUP_CELL))
-    nb.cells.append(nbformat.v4.new_code_cell(WEAR_CHECK_CELL))
-    spec_dir = tmp_path_factory.mktemp("kernels_wear")
-    # the cycle count joins the grid in the kernel spec's environment
-    with tempfile.TemporaryDirectory(prefix="jbnb") as ipc:
-        km = _kernel_manager(spec_dir, ipc)
-        km.kernel_spec.env["JBOPT_NOTEBOOK_CYCLES"] = WEAR_CYCLES
-        client = nbclient.NotebookClient(
-            nb, km=km, timeout=CELL_TIMEOUT, startup_timeout=120,
-            resources={"metadata": {"path": str(WEAR_NOTEBOOK.parent)}},
-        )
-        client.execute()
-    # jupyter_client leaves two channel sockets to the garbage collector; collect them here,
-    # where their ResourceWarning can be ignored, instead of at the end of the session (where
-    # it would fail the whole run under filterwarnings = error)
-    del client, km
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ResourceWarning)
-        gc.collect()
-    out = _stream_text(nb.cells[-1], "stdout")
-    line = next(ln for ln in out.splitlines() if ln.startswith(MARK))
-    return nb, json.loads(line[len(MARK):])
+    return _execute(WEAR_NOTEBOOK, WEAR_CHECK_CELL, tmp_path_factory.mktemp("kernels_wear"),
+                    {"JBOPT_NOTEBOOK_CYCLES": WEAR_CYCLES})
 
 
 def test_wear_scar_notebook(executed_wear):
     nb, v = executed_wear
     assert v["grid"] == [24, 6] and v["cycles"] == int(WEAR_CYCLES)  # the environment arrived
-    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
-    noisy = {i: t for i, t in noisy.items() if t.strip()}
-    assert not noisy, f"cells wrote to stderr: {noisy}"
-    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
-                 for o in c.outputs)
-    assert images >= 3, f"only {images} figures rendered"
+    _assert_clean_run(nb, min_images=3)
     assert v["n_blocks"] >= 2
     # the physics the notebook explains (bounds and reasons as in tests/integration/test_wear_scar.py)
     assert 2 < v["centre_deg"] < 30  # in the loaded zone, shifted in the direction of rotation
@@ -276,41 +271,14 @@ print({MARK!r} + json.dumps(summary))
 @pytest.fixture(scope="module")
 def executed_ramps(tmp_path_factory):
     """notebooks/03_optimal_ramps.ipynb executed on the small case of RAMPS_ENV."""
-    nb = nbformat.read(RAMPS_NOTEBOOK, as_version=4)
-    nb.cells.insert(0, nbformat.v4.new_code_cell(SETUP_CELL))
-    nb.cells.append(nbformat.v4.new_code_cell(RAMPS_CHECK_CELL))
-    spec_dir = tmp_path_factory.mktemp("kernels_ramps")
-    with tempfile.TemporaryDirectory(prefix="jbnb") as ipc:
-        km = _kernel_manager(spec_dir, ipc)
-        km.kernel_spec.env.update(RAMPS_ENV)
-        # the kernel imports the jbopt of this checkout, also where an installed (editable)
-        # jbopt points to another one
-        km.kernel_spec.env["PYTHONPATH"] = os.pathsep.join(
-            p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
-        client = nbclient.NotebookClient(
-            nb, km=km, timeout=CELL_TIMEOUT, startup_timeout=120,
-            resources={"metadata": {"path": str(RAMPS_NOTEBOOK.parent)}},
-        )
-        client.execute()
-    # as for notebook 02: collect jupyter_client's channel sockets here, not at session end
-    del client, km
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ResourceWarning)
-        gc.collect()
-    out = _stream_text(nb.cells[-1], "stdout")
-    line = next(ln for ln in out.splitlines() if ln.startswith(MARK))
-    return nb, json.loads(line[len(MARK):])
+    return _execute(RAMPS_NOTEBOOK, RAMPS_CHECK_CELL, tmp_path_factory.mktemp("kernels_ramps"),
+                    RAMPS_ENV)
 
 
 def test_optimal_ramps_notebook(executed_ramps):
     nb, v = executed_ramps
     assert v["grid"] == [12, 4] and v["segments"] == 2  # the environment arrived
-    noisy = {i: _stream_text(c, "stderr") for i, c in enumerate(nb.cells) if c.cell_type == "code"}
-    noisy = {i: t for i, t in noisy.items() if t.strip()}
-    assert not noisy, f"cells wrote to stderr: {noisy}"
-    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
-                 for o in c.outputs)
-    assert images >= 3, f"only {images} figures rendered"
+    _assert_clean_run(nb, min_images=3)
     # the physics the notebook explains (reasons and tolerances as in test_optimise.py)
     assert v["first_piece_at_limit"]  # full torque from rest, through the mixed regime
     assert v["wear_optimum"] < v["wear_linear"]
