@@ -16,14 +16,37 @@ TIERS = ("unit", "integration", "validation", "regression")
 TESTS = Path(__file__).resolve().parent
 
 
+# module-scoped fixtures that only build a model or read a problem (a second or two): tests that
+# share nothing dearer are spread over the workers one by one
+CHEAP_MODULE_FIXTURES = {"model", "rig", "problem", "bearing"}
+
+
 def pytest_collection_modifyitems(config, items):
+    parallel = config.pluginmanager.hasplugin("xdist")
     for item in items:
+        if parallel:
+            _group_by_shared_result(item)
         try:
             folder = Path(item.path).resolve().relative_to(TESTS).parts[0]
         except ValueError:  # a test outside tests/ (none today): no tier
             continue
         if folder in TIERS:
             item.add_marker(getattr(pytest.mark, folder))
+
+
+def _group_by_shared_result(item):
+    """Tests that share a dear module-scoped fixture of their own module (an optimum, an
+    executed notebook: up to minutes) run on one xdist worker (``--dist loadgroup``), so that it
+    is computed once; all other tests are spread one by one."""
+    infos = getattr(item, "_fixtureinfo", None)
+    if infos is None:
+        return
+    shared = sorted(
+        name for name, defs in infos.name2fixturedefs.items()
+        if name not in CHEAP_MODULE_FIXTURES and defs and defs[-1].scope in ("module", "class")
+        and defs[-1].baseid == item.nodeid.split("::")[0])
+    if shared:
+        item.add_marker(pytest.mark.xdist_group(f"{item.nodeid.split('::')[0]}:{shared[0]}"))
 
 
 @pytest.fixture(scope="session")
