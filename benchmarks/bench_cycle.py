@@ -3,15 +3,18 @@
 Not a test: prints a table. Run from the repository root:
 
     python benchmarks/bench_cycle.py                 # grids 32x8, 64x16, 128x32
-    python benchmarks/bench_cycle.py --grids 32x8 64x16 --repeat 3
+    python benchmarks/bench_cycle.py --grids own 32x8 64x16 --repeat 3   # own: the file's [grid]
     python benchmarks/bench_cycle.py --problems problems/testrig.toml problems/testrig_elastic.toml
 
 One table row per problem and grid (rigid and elastic test rig side by side).
 
 Times are wall-clock seconds on this machine (the smallest of --repeat runs); "build" is the
-CasADi model construction, "cycle" includes the rest equilibrium, the IDAS integrator setup and
-the integration of problems/testrig.toml's cycle; "steady" is jbopt.steady_state at the top speed
-on an already built model.
+CasADi model construction and the IDAS integrators of the cycle, "cycle" includes the rest
+equilibrium and the integration of the problem's cycle; "steady" is jbopt.steady_state at the
+top speed on an already built model. Where the cycle's time goes, in CPU seconds from CasADi's
+timers of the functions IDAS calls: the DAE residual ("resid. s"), its Jacobian at every
+refresh ("Jacob. s"), and the rest of the cycle's CPU time ("LU+IDAS s": the LU factorisation
+and solves of each refresh, IDAS's own work, the rest equilibrium).
 """
 from __future__ import annotations
 
@@ -24,9 +27,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from jbopt import load_problem  # noqa: E402
-from jbopt.cycle import simulate_cycle  # noqa: E402
+from jbopt.cycle import cycle_pieces, problem_segments, simulate_cycle  # noqa: E402
 from jbopt.grid import parse_grid  # noqa: E402
 from jbopt.model import BearingModel  # noqa: E402
+from jbopt.simulator import Simulator  # noqa: E402
 from jbopt.steady import steady_state  # noqa: E402
 
 
@@ -35,6 +39,11 @@ def bench(problem, grid, repeat):
     for _ in range(repeat):
         t0 = time.perf_counter()
         model = BearingModel(problem, grid)
+        # the cycle's integrators (one per output grid of cycle_pieces), as the cycle builds them
+        sim = Simulator.of(model)
+        for taus in {taus for seg in problem_segments(problem.cycle)
+                     for _, _, taus in cycle_pieces(seg)}:
+            sim.integrator(taus)
         t_build = time.perf_counter() - t0
         t0 = time.perf_counter()
         result = simulate_cycle(problem, model=model)
@@ -42,9 +51,11 @@ def bench(problem, grid, repeat):
         t0 = time.perf_counter()
         st = steady_state(problem, speed=problem.cycle.top_speed, model=model)
         t_steady = time.perf_counter() - t0
+        idas = result.summary["idas"]
         row = dict(build=t_build, cycle=t_cycle, total=t_build + t_cycle, steady=t_steady,
-                   steps=result.summary["idas"]["n_steps"],
-                   jacs=result.summary["idas"]["n_jacobian_evals"],
+                   steps=idas["n_steps"], jacs=idas["n_jacobian_evals"],
+                   res=idas["n_residual_evals"], t_res=idas["residual_cpu_time"],
+                   t_jac=idas["jacobian_cpu_time"], cpu=result.summary["cpu_time"],
                    newton=st.newton_iterations, wear=result.summary["wear_volume"],
                    lift=result.summary["lift_off_speed"], eps=st.eccentricity_ratio,
                    cells=model.grid.n_cells)
@@ -67,16 +78,19 @@ def main(argv=None):
               f"{problem.elasticity.model}")
     head = (f"{'problem':>16} {'grid':>8} {'cells':>6} {'build s':>8} {'cycle s':>8} "
             f"{'build+cycle':>11} "
-            f"{'IDAS steps':>10} {'Jacobians':>9} {'steady s':>8} {'Newton it':>9} "
+            f"{'IDAS steps':>10} {'residuals':>9} {'resid. s':>8} {'Jacobians':>9} "
+            f"{'Jacob. s':>8} {'LU+IDAS s':>9} {'steady s':>8} {'Newton it':>9} "
             f"{'wear m^3':>10} {'lift-off rpm':>12} {'eps(top)':>8}")
     print(head)
     print("-" * len(head))
     for text in args.grids:
         for problem in problems:
-            grid = parse_grid(text)
+            grid = None if text == "own" else parse_grid(text)
             r = bench(problem, grid, args.repeat)
+            rest = r["cpu"] - r["t_res"] - r["t_jac"]  # LU, solves, IDAS, the rest state
             print(f"{problem.name:>16} {text:>8} {r['cells']:>6} {r['build']:>8.3f} "
-                  f"{r['cycle']:>8.2f} {r['total']:>11.2f} {r['steps']:>10d} {r['jacs']:>9d} "
+                  f"{r['cycle']:>8.2f} {r['total']:>11.2f} {r['steps']:>10d} {r['res']:>9d} "
+                  f"{r['t_res']:>8.2f} {r['jacs']:>9d} {r['t_jac']:>8.2f} {rest:>9.2f} "
                   f"{r['steady']:>8.3f} {r['newton']:>9d} {r['wear']:>10.4g} "
                   f"{r['lift']:>12.1f} {r['eps']:>8.4f}", flush=True)
 

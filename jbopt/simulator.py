@@ -25,7 +25,12 @@ import numpy as np
 # IDAS counters summed over calls, by jbopt's name
 IDAS_STATS = {"n_steps": "nsteps", "n_residual_evals": "nfevals",
               "n_jacobian_evals": "nlinsetups", "n_error_test_fails": "netfails",
-              "n_newton_iters": "nniters"}
+              "n_newton_iters": "nniters", "n_convergence_fails": "nncfails"}
+# CPU seconds in the DAE's residual, its Jacobian and the quadratures, summed over calls (CasADi's
+# timers of the functions IDAS calls; the rest of a call is the LU factorisations and solves of
+# each Jacobian refresh and IDAS's own work)
+IDAS_TIMES = {"residual_cpu_time": "t_proc_daeF", "jacobian_cpu_time": "t_proc_jacF",
+              "quadrature_cpu_time": "t_proc_quadF"}
 
 
 @contextlib.contextmanager
@@ -69,7 +74,8 @@ class Trajectory:
     p: list
     phase: list
     tau: list
-    stats: dict = field(default_factory=lambda: dict.fromkeys([*IDAS_STATS, "calls"], 0))
+    stats: dict = field(default_factory=lambda: {**dict.fromkeys([*IDAS_STATS, "calls"], 0),
+                                                 **dict.fromkeys(IDAS_TIMES, 0.0)})
     failure: tuple | None = None
 
     @property
@@ -214,6 +220,8 @@ class Simulator:
                 tr.stats["calls"] += 1
                 for k, ik in IDAS_STATS.items():
                     tr.stats[k] += int(st.get(ik, 0) or 0)
+                for k, ik in IDAS_TIMES.items():
+                    tr.stats[k] += float(st.get(ik, 0.0) or 0.0)
                 for i, tau in enumerate(taus):
                     tr.t.append(t + piece.duration * tau)
                     tr.x.append(xf[:, i])
