@@ -476,6 +476,9 @@ def _add_optimise(sub):
                    help="film grid, circumferential x axial cells (default: the problem's [grid])")
     p.add_argument("--max-iter", type=_count_type("iterations"), metavar="N",
                    help="at most N Ipopt iterations (default 40)")
+    p.add_argument("--sensitivity-corrector", choices=("auto", "exact"), default="auto",
+                   help="IDAS's forward-sensitivity corrector: auto (the fast one, the exact "
+                        "one if IDAS fails with it) or exact (default auto; docs/optimise.md)")
     p.add_argument("--out", metavar="DIR", type=Path,
                    help="output directory (default: results/<problem name>-optimise)")
     p.add_argument("--no-plots", action="store_true", help="write optimum.json only")
@@ -573,7 +576,8 @@ def run_optimise(args, prog="jbopt optimise") -> int:
         opt = op.optimise_ramp(problem, args.segments, model=model, ramp_time=args.ramp_time,
                                torque_limit=args.torque_limit, phase=args.phase,
                                objective=args.objective, ipopt_options=opts,
-                               progress=not args.quiet)
+                               progress=not args.quiet,
+                               sensitivity_corrector=args.sensitivity_corrector)
     except ValueError as err:  # infeasible request, detected before Ipopt
         msg = str(err)
         for name, flag in flags.items():

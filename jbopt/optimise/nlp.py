@@ -73,8 +73,9 @@ class RampNLP:
         self.plan = plan(self.problem, self.phase, self.K)
         self.x0, self.z0 = start_state(self.model, self.phase)
         self._stop_state = None
-        # the fast sensitivity corrector first; the exact one if IDAS fails with it (see _solve)
-        self._use_corrector("fast")
+        # "auto": the fast sensitivity corrector first; the exact one if IDAS fails with it (see
+        # _solve)
+        self._use_corrector("fast" if request.sensitivity_corrector == "auto" else "exact")
 
     # -- the NLP ---------------------------------------------------------------------------
     def _build(self):

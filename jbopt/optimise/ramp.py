@@ -22,7 +22,8 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
                   samples_per_segment: int = 5, ipopt_options=None, progress: bool = True,
                   initial=None, model: BearingModel | None = None, resimulate: bool = True,
                   fastest: bool = True, friction_energy_weight: float = 0.0,
-                  free_durations: bool = False) -> RampOptimum:
+                  free_durations: bool = False,
+                  sensitivity_corrector: str = "auto") -> RampOptimum:
     """The ramp of least wear under the drive's limits: ``segments`` pieces of constant drive
     torque T_k per optimised ramp, of equal duration or, with ``free_durations``, of durations
     d_k that are decision variables too (Σ d_k = ramp time; twice the sensitivity directions).
@@ -45,7 +46,10 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
     RampOptimum or a pair (torques [N m], durations [s]); a warm start) are evaluated; Ipopt
     starts from the one with the least objective among those that meet the constraints best.
     ``fastest``: simulate the fastest ramp too; ``resimulate``: re-simulate the optimum
-    (simulate_cycle, ``resimulated``).
+    (simulate_cycle, ``resimulated``). ``sensitivity_corrector``: "auto" (IDAS's forward
+    sensitivities without the second-order term, 2.6-4.5x faster on the rig's own grid, and the
+    exact corrector if IDAS fails with them: the failed attempt costs its time) or "exact" (from
+    the start; on coarse grids where the fast one stalls, docs/optimise.md).
 
     Infeasible requests raise ValueError before Ipopt (see :func:`check_feasible`).
     """
@@ -54,7 +58,7 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
         phase=phase, segments=segments, ramp_time=ramp_time, torque_limit=torque_limit,
         objective=objective, samples_per_segment=samples_per_segment, accel_bounds=accel_bounds,
         friction_energy_weight=friction_energy_weight, free_durations=free_durations,
-        ipopt_options=dict(ipopt_options or {}))
+        ipopt_options=dict(ipopt_options or {}), sensitivity_corrector=sensitivity_corrector)
     T_max, ramps = request.limits(problem)
     if initial is not None:  # shape and value checks before any work
         K = int(segments)

@@ -13,6 +13,10 @@ from jbopt.optimise.drive import check_feasible
 
 PHASES = ("start-up", "stopping", "both")
 OBJECTIVES = ("wear_volume", "max_wear_depth")
+# "auto": the fast forward-sensitivity corrector, and the exact one if IDAS fails with it (the
+# failed attempt costs its time); "exact": the exact one from the start
+# (jbopt.simulator.Simulator.integrator, jbopt.optimise.nlp.RampNLP._solve)
+SENSITIVITY_CORRECTORS = ("auto", "exact")
 
 
 def _whole(v) -> bool:
@@ -36,6 +40,7 @@ class RampRequest:
     friction_energy_weight: float = 0.0
     free_durations: bool = False
     ipopt_options: dict = field(default_factory=dict)
+    sensitivity_corrector: str = "auto"
 
     def __post_init__(self):
         if self.phase not in PHASES:
@@ -43,6 +48,9 @@ class RampRequest:
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective = {self.objective!r}: must be one of "
                              f"{', '.join(OBJECTIVES)}")
+        if self.sensitivity_corrector not in SENSITIVITY_CORRECTORS:
+            raise ValueError(f"sensitivity_corrector = {self.sensitivity_corrector!r}: must be "
+                             f"one of {', '.join(SENSITIVITY_CORRECTORS)}")
         if not _whole(self.segments):
             raise ValueError(f"segments = {self.segments!r}: must be a whole number >= 1")
         if not _whole(self.samples_per_segment):

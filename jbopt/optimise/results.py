@@ -58,8 +58,8 @@ class RampOptimum:
     # and were retried with a smaller step (recovered; kept here, not printed)
     solver_messages: dict = field(default_factory=dict, repr=False)
     parametrisation: str = "piecewise-constant drive torque"  # and how the durations are set
-    # IDAS's corrector of the forward sensitivities: "fast" (no second-order term), or
-    # "exact (the fast one failed)" (jbopt.optimise.nlp.RampNLP._solve)
+    # IDAS's corrector of the forward sensitivities: "fast" (no second-order term), "exact"
+    # (asked for), or "exact (the fast one failed)" (jbopt.optimise.nlp.RampNLP._solve)
     sensitivity_corrector: str = "fast"
 
     @property

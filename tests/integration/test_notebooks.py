@@ -259,10 +259,12 @@ import os  # noqa: E402
 RAMPS_NOTEBOOK = NOTEBOOKS / "03_optimal_ramps.ipynb"
 # a small case: 12 x 4, 2 pieces, 3 Ipopt iterations per solve (each iteration is one ramp
 # integration plus a 2-direction forward-sensitivity Jacobian), sweeps of one infeasible and one
-# or two feasible points; about 40 s on a loaded machine
+# or two feasible points, the exact sensitivity corrector (the fast one stalls on 12 x 4 from the
+# fastest-ramp start, and each solve would pay the failed attempt before this same run)
 RAMPS_ENV = {"JBOPT_NOTEBOOK_GRID": "12x4", "JBOPT_NOTEBOOK_SEGMENTS": "2",
              "JBOPT_NOTEBOOK_MAX_ITER": "3", "JBOPT_NOTEBOOK_RAMP_TIMES": "0.1,0.3",
-             "JBOPT_NOTEBOOK_TORQUE_LIMITS": "0.5,10"}
+             "JBOPT_NOTEBOOK_TORQUE_LIMITS": "0.5,10",
+             "JBOPT_NOTEBOOK_SENSITIVITY_CORRECTOR": "exact"}
 RAMPS_CHECK_CELL = f"""
 import json
 print({MARK!r} + json.dumps(summary))

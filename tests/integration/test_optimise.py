@@ -381,6 +381,8 @@ def test_ramp_time_below_the_fastest_ramp_is_refused(rig, model):
     (dict(friction_energy_weight=-1), r"friction_energy_weight = -1"),
     (dict(initial=([1.0], [0.5])), r"initial: 1 torques and 1 durations, expected 2"),
     (dict(ramp_time=-0.1), r"ramp_time = -0\.1 s"),
+    (dict(sensitivity_corrector="fastest"),
+     r"sensitivity_corrector = 'fastest': must be one of auto, exact"),
 ])
 def test_bad_arguments_name_the_field(rig, kw, field):
     args = dict(segments=2, grid=GRID, progress=False)

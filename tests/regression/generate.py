@@ -238,13 +238,16 @@ def wear_testrig(workdir, perturb):
     return wear_record({k: getattr(w, k) for k in WEAR_SERIES}, w.series)
 
 
-@case("optimum_testrig", "optimise_ramp(testrig, segments=2, grid=(12, 4)), 3 Ipopt iterations: "
-      "the optimum and its re-simulation")
+@case("optimum_testrig", "optimise_ramp(testrig, segments=2, grid=(12, 4)), 3 Ipopt iterations, "
+      "exact sensitivity corrector: the optimum and its re-simulation")
 def optimum_testrig(workdir, perturb):
     from jbopt import optimise_ramp
 
+    # the exact corrector: the fast one stalls here (12x4, from the fastest-ramp start) and the
+    # default would fall back to this same run after the failed attempt
     opt = optimise_ramp(problem("testrig", perturb), segments=2, grid=(12, 4),
-                        ipopt_options={"max_iter": 3}, progress=False)
+                        ipopt_options={"max_iter": 3}, progress=False,
+                        sensitivity_corrector="exact")
     return flat({**{k: getattr(opt, k) for k in OPTIMUM_KEYS},
                  "resimulated": pick(opt.resimulated, RESIMULATED_KEYS)})
 
@@ -275,12 +278,13 @@ def cli_wear(workdir, perturb):
     return wear_record(hist["series"], lambda k: [s.get(k) for s in snaps])
 
 
-@case("cli_optimise", "jbopt optimise testrig --grid 12x4 --segments 2 --max-iter 1: "
-      "optimum.json")
+@case("cli_optimise", "jbopt optimise testrig --grid 12x4 --segments 2 --max-iter 1 "
+      "--sensitivity-corrector exact: optimum.json")
 def cli_optimise(workdir, perturb):
     out = workdir / "optimise"
     cli(["optimise", problem_file("testrig", perturb, workdir), "--grid", "12x4", "--segments",
-         "2", "--max-iter", "1", "--out", out, "--no-plots", "--quiet"])
+         "2", "--max-iter", "1", "--sensitivity-corrector", "exact", "--out", out, "--no-plots",
+         "--quiet"])
     opt = json.loads((out / "optimum.json").read_text())
     return flat({**pick(opt, OPTIMUM_KEYS),
                  "resimulated": pick(opt["resimulated"], RESIMULATED_KEYS)})
