@@ -305,10 +305,12 @@ def test_simulate_rejects_a_reversing_segment_before_work(tmp_path, no_work):
 
 @pytest.fixture(scope="module")
 def optimised(tmp_path_factory):
-    """ONE tiny optimisation through the CLI (16x4, 2 segments, 2 Ipopt iterations)."""
+    """ONE tiny optimisation through the CLI (16x4, 2 segments, 2 Ipopt iterations), with the
+    exact sensitivity corrector (the fast one stalls on 16x4 from the fastest-ramp start: the
+    default would pay that attempt first)."""
     out = tmp_path_factory.mktemp("optimise")
     run = _run(["optimise", TESTRIG, "--grid", GRID, "--segments", "2", "--max-iter", "2",
-                "--out", str(out), "--quiet"])
+                "--sensitivity-corrector", "exact", "--out", str(out), "--quiet"])
     run.dir = out
     return run
 
@@ -322,6 +324,7 @@ def test_optimise_writes_a_problem_file_that_simulate_runs_as_is(optimised, tmp_
     opt = _strict_json((optimised.dir / "optimum.json").read_text())
     p = load_problem(path)
     assert (p.grid.circumferential, p.grid.axial) == (16, 4)  # the grid it was optimised on
+    assert opt["sensitivity_corrector"] == "exact"  # --sensitivity-corrector arrived
     assert p.cycle.drive_torque_limit == opt["torque_limit"]
     seg = [(s.duration, s.acceleration_start, s.acceleration_end, s.phase)
            for s in p.cycle.segments]
