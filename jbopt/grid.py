@@ -180,6 +180,39 @@ class FilmGrid:
         return np.flatnonzero(~self.supply_cell)
 
     @property
+    def state_order(self) -> np.ndarray:
+        """The free cells (flat indices) in the order of the film states: ring by ring in a
+        nested-dissection order of the periodic ring of rings (the rings at θ index 0 and N_c/2
+        last, then recursively the middle ring of each half after its two halves), each ring's
+        cells in axial order. IDAS's sparse LU (csparse) keeps the given column order, and in
+        ring order every ring-sum row fills to the end of the film block; this order confines
+        that fill to the separating rings above it (LU fill of the 64x16 Newton matrix 103 713
+        -> 70 512, docs/speed.md)."""
+        nc = self.circumferential
+        rings = []
+
+        def dissect(lo, hi):  # rings lo .. hi-1, a chain
+            if hi - lo <= 4:
+                rings.extend(range(lo, hi))
+                return
+            mid = (lo + hi) // 2
+            dissect(lo, mid)
+            dissect(mid + 1, hi)
+            rings.append(mid)
+
+        if nc <= 4:
+            rings = list(range(nc))
+        else:
+            half = nc // 2
+            dissect(1, half)
+            dissect(half + 1, nc)
+            rings += [0, half]
+        rank = np.empty(nc, int)
+        rank[np.asarray(rings)] = np.arange(nc)
+        free = self.free_cells
+        return free[np.lexsort((free, rank[free // self.axial]))]
+
+    @property
     def supply_cells(self) -> np.ndarray:
         return np.flatnonzero(self.supply_cell)
 

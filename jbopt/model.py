@@ -364,7 +364,7 @@ class BearingModel:
         self.problem = problem
         self.grid = FilmGrid.from_problem(problem, grid)
         g = self.grid
-        self.state_cells = g.free_cells  # flat cell index of each film state, in state order
+        self.state_cells = g.state_order  # flat cell index of each film state, in state order
         # elastic deformation u = local ⊙ P + modes @ (weightsᵀ @ P), P = film + asperity pressure
         # (jbopt.elastic; None: rigid surfaces, the DAE is then exactly the rigid one)
         if isinstance(compliance, str) and compliance == "problem":

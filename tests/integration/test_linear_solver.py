@@ -4,6 +4,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from jbopt import load_problem
@@ -40,3 +41,43 @@ def test_the_linear_solver_reaches_idas():
     object.__setattr__(problem, "solver", solver)
     with pytest.raises(Exception, match="no_such_plugin"):
         simulate_cycle(problem, (8, 2))
+
+
+# ----------------------------------------------------------------------------------------------
+# the order of the film states (FilmGrid.state_order): the LU's column order
+# ----------------------------------------------------------------------------------------------
+def test_state_order_is_a_nested_dissection_of_the_free_cells():
+    """Every free cell once, ring by ring, each ring's cells in axial order; the rings at θ
+    index 0 and N_c/2 last, each half's middle ring after its two halves (a separator)."""
+    from jbopt.grid import FilmGrid
+
+    rig = load_problem(ROOT / "problems" / "testrig.toml")
+    g = FilmGrid.from_problem(rig, (16, 4))
+    order = g.state_order
+    assert sorted(order.tolist()) == g.free_cells.tolist()
+    rings = list(dict.fromkeys((order // g.axial).tolist()))
+    with_states = set((g.free_cells // g.axial).tolist())  # rings not wholly groove
+    # 16 rings: halves 1..7 and 9..15, each split at its middle ring (4 and 12), then 0 and 8
+    expected = [1, 2, 3, 5, 6, 7, 4, 9, 10, 11, 13, 14, 15, 12, 0, 8]
+    assert rings == [r for r in expected if r in with_states]
+    for r in rings:  # axial order within a ring
+        cells = order[order // g.axial == r]
+        assert np.all(np.diff(cells) > 0)
+
+
+def test_a_cycle_does_not_depend_on_the_state_order(monkeypatch):
+    """The order only permutes the Newton matrix (every stage maps states to cells through
+    BearingModel.state_cells): the cycle in ring order is the same to rounding, amplified by
+    IDAS's step choices (measured 1e-10 on 64x16 and the rig's grid; rel 1e-8 here)."""
+    from jbopt.grid import FilmGrid
+    from jbopt.model import BearingModel
+
+    rig = load_problem(ROOT / "problems" / "testrig.toml")
+    nested = BearingModel(rig, (16, 4))
+    monkeypatch.setattr(FilmGrid, "state_order", property(lambda g: g.free_cells))
+    ring = BearingModel(rig, (16, 4))
+    assert not np.array_equal(nested.state_cells, ring.state_cells)
+    a, b = simulate_cycle(rig, model=nested).summary, simulate_cycle(rig, model=ring).summary
+    for key in ("wear_volume_start_up", "wear_volume_stopping", "friction_energy",
+                "lift_off_speed", "max_wear_depth", "mass_balance_error"):
+        assert a[key] == pytest.approx(b[key], rel=1e-8, abs=1e-15), key
