@@ -14,7 +14,7 @@ equilibrium and the integration of the problem's cycle; "steady" is jbopt.steady
 top speed on an already built model. Where the cycle's time goes, in CPU seconds from CasADi's
 timers of the functions IDAS calls: the DAE residual ("resid. s"), its Jacobian at every
 refresh ("Jacob. s"), and the rest of the cycle's CPU time ("LU+IDAS s": the LU factorisation
-and solves of each refresh, IDAS's own work, the rest equilibrium).
+and solves of each refresh, IDAS's own work, the quadratures, the rest equilibrium).
 """
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ def main(argv=None):
         for problem in problems:
             grid = None if text == "own" else parse_grid(text)
             r = bench(problem, grid, args.repeat)
-            rest = r["cpu"] - r["t_res"] - r["t_jac"]  # LU, solves, IDAS, the rest state
+            rest = r["cpu"] - r["t_res"] - r["t_jac"]  # LU, solves, IDAS, quadratures, rest state
             print(f"{problem.name:>16} {text:>8} {r['cells']:>6} {r['build']:>8.3f} "
                   f"{r['cycle']:>8.2f} {r['total']:>11.2f} {r['steps']:>10d} {r['res']:>9d} "
                   f"{r['t_res']:>8.2f} {r['jacs']:>9d} {r['t_jac']:>8.2f} {rest:>9.2f} "

@@ -41,12 +41,13 @@ def _group_by_shared_result(item):
     infos = getattr(item, "_fixtureinfo", None)
     if infos is None:
         return
+    module = item.nodeid.split("::")[0]
     shared = sorted(
         name for name, defs in infos.name2fixturedefs.items()
         if name not in CHEAP_MODULE_FIXTURES and defs and defs[-1].scope in ("module", "class")
-        and defs[-1].baseid == item.nodeid.split("::")[0])
+        and defs[-1].baseid == module)
     if shared:
-        item.add_marker(pytest.mark.xdist_group(f"{item.nodeid.split('::')[0]}:{shared[0]}"))
+        item.add_marker(pytest.mark.xdist_group(f"{module}:{shared[0]}"))
 
 
 @pytest.fixture(scope="session")
