@@ -14,7 +14,9 @@ equilibrium and the integration of the problem's cycle; "steady" is jbopt.steady
 top speed on an already built model. Where the cycle's time goes, in CPU seconds from CasADi's
 timers of the functions IDAS calls: the DAE residual ("resid. s"), its Jacobian at every
 refresh ("Jacob. s"), and the rest of the cycle's CPU time ("LU+IDAS s": the LU factorisation
-and solves of each refresh, IDAS's own work, the quadratures, the rest equilibrium).
+and solves of each refresh, IDAS's own work, the quadratures, the rest equilibrium). A second
+table gives IDAS's counters per cycle segment (steps, Jacobian refreshes, error-test and Newton
+convergence failures).
 """
 from __future__ import annotations
 
@@ -58,7 +60,7 @@ def bench(problem, grid, repeat):
                    t_jac=idas["jacobian_cpu_time"], cpu=result.summary["cpu_time"],
                    newton=st.newton_iterations, wear=result.summary["wear_volume"],
                    lift=result.summary["lift_off_speed"], eps=st.eccentricity_ratio,
-                   cells=model.grid.n_cells)
+                   cells=model.grid.n_cells, segments=idas["segments"])
         if best is None or row["total"] < best["total"]:
             best = row
     return best
@@ -83,16 +85,35 @@ def main(argv=None):
             f"{'wear m^3':>10} {'lift-off rpm':>12} {'eps(top)':>8}")
     print(head)
     print("-" * len(head))
+    rows = []
     for text in args.grids:
         for problem in problems:
             grid = None if text == "own" else parse_grid(text)
             r = bench(problem, grid, args.repeat)
+            rows.append((problem.name, text, r))
             rest = r["cpu"] - r["t_res"] - r["t_jac"]  # LU, solves, IDAS, quadratures, rest state
             print(f"{problem.name:>16} {text:>8} {r['cells']:>6} {r['build']:>8.3f} "
                   f"{r['cycle']:>8.2f} {r['total']:>11.2f} {r['steps']:>10d} {r['res']:>9d} "
                   f"{r['t_res']:>8.2f} {r['jacs']:>9d} {r['t_jac']:>8.2f} {rest:>9.2f} "
                   f"{r['steady']:>8.3f} {r['newton']:>9d} {r['wear']:>10.4g} "
                   f"{r['lift']:>12.1f} {r['eps']:>8.4f}", flush=True)
+    print_segments(rows)
+
+
+def print_segments(rows):
+    """Where each cycle's steps go: IDAS's counters of every cycle segment (summary.json's
+    idas.segments); a Jacobian refresh is one Jacobian and one LU factorisation."""
+    head = (f"{'problem':>16} {'grid':>8} {'segment':>7} {'phase':>9} {'t from-to s':>13} "
+            f"{'CPU s':>7} {'steps':>6} {'Jacobians':>9} {'err. fails':>10} {'conv. fails':>11} "
+            f"{'Newton it':>9} {'Jacob. s':>8}")
+    print("\nper segment of the cycle\n" + head + "\n" + "-" * len(head))
+    for name, text, r in rows:
+        for i, sg in enumerate(r["segments"]):
+            span = f"{sg['t_start']:.3g}-{sg['t_end']:.3g}"
+            print(f"{name:>16} {text:>8} {i:>7d} {sg['phase']:>9} {span:>13} "
+                  f"{sg['cpu_time']:>7.2f} {sg['n_steps']:>6d} {sg['n_jacobian_evals']:>9d} "
+                  f"{sg['n_error_test_fails']:>10d} {sg['n_convergence_fails']:>11d} "
+                  f"{sg['n_newton_iters']:>9d} {sg['jacobian_cpu_time']:>8.2f}")
 
 
 if __name__ == "__main__":

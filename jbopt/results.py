@@ -196,7 +196,8 @@ class CycleSummary(dict):
     cpu_time: float = _u("s")
     build_time: float = _u("s", "wall time of the IDAS setup")
     grid: list = _u("-", "(circumferential, axial) cells")
-    idas: dict = _u("-", "IDAS counters summed over the segments, and CPU seconds (*_cpu_time)")
+    idas: dict = _u("-", "IDAS counters summed over the segments, and CPU seconds (*_cpu_time); "
+                    "'segments': the same per cycle segment")
 
     def __post_init__(self):
         dict.update(self, ((f.name, getattr(self, f.name)) for f in fields(self)))

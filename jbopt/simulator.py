@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
+import time
 import weakref
 from dataclasses import dataclass, field
 
@@ -31,6 +32,21 @@ IDAS_STATS = {"n_steps": "nsteps", "n_residual_evals": "nfevals",
 # each Jacobian refresh and IDAS's own work)
 IDAS_TIMES = {"residual_cpu_time": "t_proc_daeF", "jacobian_cpu_time": "t_proc_jacF",
               "quadrature_cpu_time": "t_proc_quadF"}
+
+
+def _new_counters(**extra) -> dict:
+    """Zeroed IDAS counters and CPU times, with ``extra`` entries first."""
+    return {**extra, **dict.fromkeys([*IDAS_STATS, "calls"], 0), **dict.fromkeys(IDAS_TIMES, 0.0)}
+
+
+def _count_call(*totals, stats):
+    """Add one IDAS call's ``stats`` (CasADi's names) to each of the counter dicts ``totals``."""
+    for tot in totals:
+        tot["calls"] += 1
+        for k, ik in IDAS_STATS.items():
+            tot[k] += int(stats.get(ik, 0) or 0)
+        for k, ik in IDAS_TIMES.items():
+            tot[k] += float(stats.get(ik, 0.0) or 0.0)
 
 
 @contextlib.contextmanager
@@ -64,8 +80,10 @@ def clustered_taus(n_out: int) -> tuple:
 @dataclass
 class Trajectory:
     """Samples of an integration: times [s], states, quadratures (cumulative from the start),
-    parameter vectors, the phase and scaled time τ of each sample; IDAS counters; and, if IDAS
-    failed, (t [s], segment piece, error) of the failure (the samples end there)."""
+    parameter vectors, the phase and scaled time τ of each sample; IDAS counters, summed and
+    (``stats["segments"]``) per segment with its phase, start and end times [s] and the CPU
+    seconds of its IDAS calls; and, if IDAS failed, (t [s], segment piece, error) of the failure
+    (the samples end there)."""
 
     t: list
     x: list
@@ -74,8 +92,7 @@ class Trajectory:
     p: list
     phase: list
     tau: list
-    stats: dict = field(default_factory=lambda: {**dict.fromkeys([*IDAS_STATS, "calls"], 0),
-                                                 **dict.fromkeys(IDAS_TIMES, 0.0)})
+    stats: dict = field(default_factory=lambda: _new_counters(segments=[]))
     failure: tuple | None = None
 
     @property
@@ -205,23 +222,23 @@ class Simulator:
                         [np.zeros(m.layout.n_q)], [m.parameters(wear_depth=wear)],
                         [segments[0].phase], [0.0])
         t, qacc = t0, np.zeros(m.layout.n_q)
+        tr.stats["segments"] = []
         for seg in segments:
+            seg_stats = _new_counters(phase=seg.phase, t_start=t, t_end=t, cpu_time=0.0)
+            tr.stats["segments"].append(seg_stats)
             for a, b, taus in pieces(seg):
                 piece = seg.chunk(a, b)
                 pv = m.parameters(duration=piece.duration, accel_start=piece.accel_start,
                                   accel_end=piece.accel_end, drive_torque=piece.drive_torque,
                                   torque_driven=piece.torque_driven, t_start=t, wear_depth=wear)
+                cpu0 = time.process_time()
                 try:
                     F, (xf, zf, qf) = self.step(x, z, pv, taus)
                 except RuntimeError as err:
                     tr.failure = (t, piece, err)
                     return tr
-                st = F.stats()
-                tr.stats["calls"] += 1
-                for k, ik in IDAS_STATS.items():
-                    tr.stats[k] += int(st.get(ik, 0) or 0)
-                for k, ik in IDAS_TIMES.items():
-                    tr.stats[k] += float(st.get(ik, 0.0) or 0.0)
+                seg_stats["cpu_time"] += time.process_time() - cpu0
+                _count_call(tr.stats, seg_stats, stats=F.stats())
                 for i, tau in enumerate(taus):
                     tr.t.append(t + piece.duration * tau)
                     tr.x.append(xf[:, i])
@@ -233,6 +250,7 @@ class Simulator:
                 x, z = xf[:, -1], zf[:, -1]
                 qacc = qacc + qf[:, -1]
                 t += piece.duration
+                seg_stats["t_end"] = t
                 if on_piece is not None:
                     on_piece(t, x)
                 if keep_going is not None and not keep_going():

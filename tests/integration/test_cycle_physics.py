@@ -34,6 +34,26 @@ def test_cycle_completes_from_rest_to_rest(cycle, rig):
     assert cycle.eccentricity_ratio[0] > 0.99 and cycle.asperity_load_share[0] > 0.95
 
 
+def test_idas_counters_per_segment_add_up_to_the_totals(cycle, rig):
+    """summary["idas"]["segments"]: one entry per cycle segment, in order, end to end in time;
+    their counters sum to the cycle's (integers exactly, CPU times to round-off)."""
+    idas = cycle.summary["idas"]
+    segments = idas["segments"]
+    phases = ["start-up", "start-up", "stopping", "stopping"]  # ramp-up, hold, ramp-down, rest
+    assert [s["phase"] for s in segments] == phases
+    assert segments[0]["t_start"] == 0.0
+    for a, b in zip(segments, segments[1:]):
+        assert b["t_start"] == a["t_end"] > a["t_start"]
+    assert segments[-1]["t_end"] == pytest.approx(rig.cycle.duration, rel=1e-12)
+    for key in ("n_steps", "n_jacobian_evals", "n_error_test_fails", "n_convergence_fails",
+                "n_newton_iters", "calls"):
+        assert sum(s[key] for s in segments) == idas[key], key
+    assert idas["n_steps"] > 0 and idas["calls"] == 20  # cycle_pieces: 8 + 2 + 8 + 2 calls
+    for key in ("residual_cpu_time", "jacobian_cpu_time"):
+        assert sum(s[key] for s in segments) == pytest.approx(idas[key], rel=1e-9)
+    assert all(s["cpu_time"] > 0 for s in segments)
+
+
 def test_mass_is_conserved_through_cavitation(cycle, model):
     """Oil in the film changes only by what the supply gives and the edges lose (< 1e-6).
 

@@ -73,7 +73,7 @@ def test_ctrl_c_on_a_running_jbopt_simulate(tmp_path):
     log = tmp_path / "stdout.txt"
     with open(log, "w") as stdout:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "jbopt", "simulate", str(TESTRIG), "--grid", "32x8", "--out",
+            [sys.executable, "-m", "jbopt", "simulate", str(TESTRIG), "--grid", "64x16", "--out",
              str(tmp_path), "--no-plots"], stdout=stdout, stderr=subprocess.PIPE, env=env,
             text=True)
     err, started = [], threading.Event()
@@ -88,7 +88,9 @@ def test_ctrl_c_on_a_running_jbopt_simulate(tmp_path):
     reader.start()
     try:
         assert started.wait(120), "the progress bar never appeared: " + "".join(err)
-        time.sleep(1.5)  # into the integration (the cycle takes ~5 s CPU on this grid)
+        # into the integration: the 64x16 cycle takes 20-25 s CPU (docs/speed.md), so 1.5 s is
+        # well inside it (32x8, 2 s since the nested-dissection state order, was too short)
+        time.sleep(1.5)
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=120)
     finally:
