@@ -51,9 +51,71 @@ def factorise(A, ordering="COLAMD"):
     """Sparse LU of A (SuperLU, fill-reducing column ``ordering``), counted. "MMD_AT_PLUS_A",
     the minimum-degree ordering of Aᵀ + A, suits the film's structurally near-symmetric
     stencil: 25-37 % less fill than COLAMD on 64x16 .. 128x32; COLAMD stays the default of the
-    rest equilibrium and the coupled solve (their results bit for bit as before)."""
+    rest equilibrium and the coupled solve (their results bit for bit as before). ``ordering``
+    may also be a :class:`ReusedOrdering`, which orders a sparsity pattern once."""
     with COUNTERS.timed("factorisation"):
+        if isinstance(ordering, ReusedOrdering):
+            return ordering.factorise(A)
         return spl.splu(A.tocsc(), permc_spec=ordering)
+
+
+class ReusedOrdering:
+    """A symmetric fill-reducing ordering computed once per sparsity pattern and kept.
+
+    SuperLU orders the matrix again at every ``splu`` call; for the film Jacobian that is most
+    of the factorisation (64x16 test rig, 1004 unknowns: 1.9 ms with MMD_AT_PLUS_A, 0.57 ms for
+    the same fill, 14 047, factorising the pre-permuted matrix in its natural order; measured,
+    docs/speed.md). The first matrix of a pattern is factorised with ``spec`` and its column
+    order kept; later ones of that pattern are permuted symmetrically, P·A·Pᵀ, and factorised
+    with SuperLU's partial pivoting in that order. Only for structurally symmetric patterns,
+    such as the film stencil with its whole diagonal."""
+
+    def __init__(self, spec="MMD_AT_PLUS_A"):
+        self.spec = spec
+        self._pattern = None  # (shape, indptr, indices) of the ordered pattern
+        self._perm = self._data_map = self._permuted = None
+
+    def factorise(self, A):
+        import scipy.sparse as sps
+
+        A = A.tocsc()
+        pattern = (A.shape, A.indptr, A.indices)
+        if not self._same(pattern):
+            lu = spl.splu(A, permc_spec=self.spec)
+            self._order(A, np.argsort(lu.perm_c))
+            return lu
+        Ap = sps.csc_matrix((A.data[self._data_map], *self._permuted), shape=A.shape)
+        return _PermutedLU(spl.splu(Ap, permc_spec="NATURAL", relax=1, panel_size=2),
+                           self._perm)
+
+    def _same(self, pattern) -> bool:
+        old = self._pattern
+        return old is not None and old[0] == pattern[0] and np.array_equal(
+            old[1], pattern[1]) and np.array_equal(old[2], pattern[2])
+
+    def _order(self, A, perm):
+        """Keep perm, and where each nonzero of P·A·Pᵀ comes from in A.data."""
+        import scipy.sparse as sps
+
+        index = sps.csc_matrix((np.arange(A.nnz, dtype=float) + 1, A.indices, A.indptr),
+                               shape=A.shape)[perm][:, perm].tocsc()
+        index.sort_indices()
+        self._pattern = (A.shape, A.indptr.copy(), A.indices.copy())
+        self._perm = perm
+        self._data_map = index.data.astype(np.int64) - 1
+        self._permuted = (index.indices.copy(), index.indptr.copy())
+
+
+class _PermutedLU:
+    """The LU of P·A·Pᵀ, solving A·x = b: (P·A·Pᵀ)·x[perm] = b[perm]."""
+
+    def __init__(self, lu, perm):
+        self._lu, self._perm = lu, perm
+
+    def solve(self, b):
+        x = np.empty_like(np.asarray(b, float))
+        x[self._perm] = self._lu.solve(np.ascontiguousarray(np.asarray(b, float)[self._perm]))
+        return x
 
 
 class NewtonError(RuntimeError):

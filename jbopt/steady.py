@@ -24,7 +24,14 @@ from scipy.optimize import brentq
 from jbopt import model as _model_module
 from jbopt.laws import contact as gt
 from jbopt.laws import flow_factors as pc
-from jbopt.newton import COUNTERS, NewtonError, factorise, newton, pseudo_transient_newton
+from jbopt.newton import (
+    COUNTERS,
+    NewtonError,
+    ReusedOrdering,
+    factorise,
+    newton,
+    pseudo_transient_newton,
+)
 from jbopt.simulator import Simulator
 
 # largest accepted residual of the local elastic equation (units of the clearance c): 1e-8 c is
@@ -188,6 +195,7 @@ class _RigidFilm:
         f = Simulator.of(model).film_jacobian
         self.jac_f = _Buffered(f)
         self.w, self.pv, self.nf = w, pv, model.layout.n_film
+        self.ordering = ReusedOrdering(FILM_ORDERING)  # one pattern: ordered once per solve
         sp = f.sparsity_out(2)
         self._pattern = (np.array(sp.row()), np.array(sp.colind()))
         self._csc = lambda data: sps.csc_matrix((data, *self._pattern), shape=sp.shape)
@@ -218,7 +226,7 @@ class _RigidFilm:
             return R, Js
 
         return pseudo_transient_newton(fun, s0, np.ones(self.nf), dt0=dt0, tol=tol,
-                                       max_iter=150, ordering=FILM_ORDERING).u
+                                       max_iter=150, ordering=self.ordering).u
 
 
 def _nested_rigid(model, omega, pv, u0, dt0):
@@ -252,7 +260,7 @@ def _nested_rigid(model, omega, pv, u0, dt0):
             continue
         if g0 < FORCE_TOL:
             return _with_ring_sums(model, s, q, pv, omega), COUNTERS.calls["step"] - steps0
-        lu = factorise(Rs, FILM_ORDERING)
+        lu = factorise(Rs, film.ordering)
         ds_dq = -lu.solve(Rq)
         dq = np.linalg.solve(Gq + Gs @ ds_dq, -G)
         COUNTERS.count("outer step")
