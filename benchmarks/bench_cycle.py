@@ -45,7 +45,7 @@ def bench(problem, grid, repeat):
         sim = Simulator.of(model)
         for taus in {taus for seg in problem_segments(problem.cycle)
                      for _, _, taus in cycle_pieces(seg)}:
-            sim.integrator(taus)
+            sim.integrator(taus, differentiable=False)
         t_build = time.perf_counter() - t0
         t0 = time.perf_counter()
         result = simulate_cycle(problem, model=model)

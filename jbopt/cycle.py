@@ -98,7 +98,7 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     if wear.shape != (model.grid.n_cells,):
         raise ValueError(f"wear_depth: shape {wear.shape}, expected ({model.grid.n_cells},)")
     for taus in {taus for seg in segments for (_, _, taus) in cycle_pieces(seg)}:
-        sim.integrator(taus)  # IDAS setup (symbolic Jacobian) counts as build
+        sim.integrator(taus, differentiable=False)  # IDAS setup (symbolic Jacobian) is build
     build_time = time.perf_counter() - wall0
     x, z = rest_equilibrium(model, wear_depth=wear)
     bar = reporter(progress, "cycle", total=sum(s.duration for s in segments), unit="s")

@@ -431,6 +431,7 @@ class BearingModel:
         q, r, w = x[L.eccentricity], x[L.velocity], x[L.speed]
         omega = w * self.speed_ref
         scale = par["compliance_scale"]
+        self._gap_iterates = []  # (final iterate, its residual) of each local gap solve
         fields = self.film_fields(x[L.film], q, omega, par["wear_depth"], z=z,
                                   compliance_scale=scale, params=par)
         alg, Fz, Mz, Qs, Ql = self.ring_sums(fields, z)
@@ -460,6 +461,7 @@ class BearingModel:
             T * fields["wear_rate_depth"],
         )
         self.dae = {"x": x, "z": z, "p": p, "t": tau, "ode": ode, "alg": alg, "quad": quad}
+        self._dae_gap_iterates, self._gap_iterates = self._gap_iterates, None
         # outputs evaluated on a stored trajectory (numbers), one sample per call, mapped
         out = dict(fields)
         out["drive_torque"] = J * domega + Mz
@@ -588,10 +590,8 @@ class BearingModel:
         the iterates converge to the root. So the local compliance adds no state and leaves the
         Jacobian's sparsity as it is: a state per cell would sit after the film block in IDAS's
         [x; z] ordering and fill its LU (13x slower cycles, measured); a CasADi rootfinder per
-        cell costs 60x the rigid residual; holding the iterations' derivatives back with
-        ca.stop_diff and adding the implicit derivative as a first-order term gave the same
-        Jacobians but made IDAS's forward sensitivities 100-300x slower (measured, CasADi 3.8).
-        Returns (u, residual of the local equation at the root, in units of c).
+        cell costs 60x the rigid residual. (:attr:`simulation_dae` takes the implicit derivative
+        instead, where no sensitivities are needed.) Returns (u, residual at the root, in c).
         """
         c, beta, wth = self.clearance, self.bulk_modulus, self.cavitation_width
         con = self.problem.contact
@@ -629,6 +629,8 @@ class BearingModel:
         for _ in range(LOCAL_NEWTON_ITERATIONS):
             g, dg = residual(vi)
             vi = vi - g / dg
+        if getattr(self, "_gap_iterates", None) is not None:
+            self._gap_iterates.append((vi, residual))
         return c * vi, residual(vi)[0]
 
     def _elastic_gap(self, h_rigid, s_free, pressure_free, z, scale):
@@ -821,6 +823,27 @@ class BearingModel:
         # of the DAE (whose tiny value would make the shaft crawl in pseudo-time)
         res = ca.vertcat(ode[L.film], (STEADY_MOBILITY_TIME / T_REF) * ode[L.velocity], alg)
         return ca.Function("steady", [u, w, p], [res, ca.jacobian(res, u)])
+
+    @functools.cached_property
+    def simulation_dae(self) -> dict:
+        """The DAE for integrations whose derivatives nobody takes (cycles, wear blocks): the
+        same values, but the Jacobian of each local elastic gap from the implicit function,
+        du/dx = −g_x/g_u at the converged iterate (held by ca.stop_diff), instead of through the
+        unrolled Newton steps. The Jacobian that IDAS refreshes costs 2.6x less on the elastic rig
+        (32x8), the same results to eight digits; forward sensitivities through it were 13x
+        slower (measured, docs/speed.md), so :attr:`dae` keeps the unrolled form for them.
+        ``dae`` itself without a local compliance."""
+        if not self._dae_gap_iterates:
+            return self.dae
+        old, new = [], []
+        for v, residual in self._dae_gap_iterates:
+            v_root = ca.stop_diff(v, 1)
+            g, dg = residual(v_root)
+            old.append(v)
+            new.append(v_root - g / dg)
+        keys = ("ode", "alg", "quad")
+        exprs = ca.graph_substitute([self.dae[k] for k in keys], old, new)
+        return {**self.dae, **dict(zip(keys, exprs))}
 
     def newtonian_variant(self) -> "BearingModel":
         """The same bearing with the low-shear, ambient-pressure viscosity (no pressure or shear

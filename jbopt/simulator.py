@@ -140,8 +140,13 @@ class Simulator:
             "suppress_algebraic": True,  # ring sums follow from x: error control on x only
         }
 
-    def integrator(self, taus, fast_sensitivities=False) -> ca.Function:
+    def integrator(self, taus, fast_sensitivities=False, differentiable=True) -> ca.Function:
         """IDAS on τ ∈ [0, 1] with outputs at ``taus`` (built once per output grid).
+
+        ``differentiable`` False: for numbers only (cycles, wear blocks), on the model's
+        :attr:`~jbopt.model.BearingModel.simulation_dae` (the same DAE without a local elastic
+        compliance; with one, its cheaper Jacobian); True: on ``model.dae``, whose derivatives
+        the optimiser's and the design sensitivities' chains take.
 
         ``fast_sensitivities``: forward sensitivities by Newton on the augmented system with the
         state's own Jacobian (block diagonal), without IDAS's second-order term, which costs a
@@ -149,7 +154,8 @@ class Simulator:
         4.5x faster on the rig's own grid (4 pieces, two ramps measured), the gradient within
         the integration error (docs/speed.md). The design sensitivities keep the exact
         Newton: without it the corrector fails at the rest state at rtol 1e-8 (measured)."""
-        key = (tuple(float(t) for t in taus), bool(fast_sensitivities))
+        dae = self.model.dae if differentiable else self.model.simulation_dae
+        key = (tuple(float(t) for t in taus), bool(fast_sensitivities), dae is self.model.dae)
         if key not in self._integrators:
             opts = self.integrator_options()
             if fast_sensitivities:
@@ -158,7 +164,7 @@ class Simulator:
                 opts.update(second_order_correction=False, max_num_steps=20000)
             with quiet_stdout():
                 self._integrators[key] = ca.integrator(
-                    "segment", "idas", self.model.dae, 0.0, list(key[0]), opts)
+                    "segment", "idas", dae, 0.0, list(key[0]), opts)
         return self._integrators[key]
 
     @property
@@ -202,7 +208,7 @@ class Simulator:
     def step(self, x, z, pv, taus):
         """One IDAS call from (x, z) with parameters pv: (xf, zf, qf) at ``taus`` (numbers);
         IDAS errors propagate as RuntimeError."""
-        F = self.integrator(taus)
+        F = self.integrator(taus, differentiable=False)
         with quiet_stdout():
             out = F(x0=x, z0=z, p=pv)
         return F, tuple(np.asarray(out[k]) for k in ("xf", "zf", "qf"))

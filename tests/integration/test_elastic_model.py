@@ -284,3 +284,47 @@ def test_forward_sensitivity_of_an_elastic_segment_matches_central_differences(r
     assert np.all(np.isfinite(dy)) and np.abs(dy).max() > 0
     for i in range(len(dy)):  # each output against its own scale
         assert dy[i] == pytest.approx(fd[i], rel=2e-3, abs=1e-12), (i, dy, fd)
+
+
+def test_simulation_dae_takes_the_local_gap_jacobian_from_the_implicit_function(rig):
+    """BearingModel.simulation_dae (what cycles integrate) against model.dae (what sensitivities
+    differentiate), on a soft liner where the local gap equation is strongly nonlinear.
+
+    At a state off equilibrium (the rest state with 1 % more oil and the shaft turning) the two
+    residuals differ only by one more Newton step on a root already converged to ~1e-15 c
+    (rel 1e-10 of the largest entry), and their Jacobians by how far the unrolled iterations'
+    derivatives are from the implicit function's, which converge with the iterates (measured
+    1.4e-9 relative on the elastic rig, 32 x 8; tolerance 1e-7). A torque-driven start of 0.05 s
+    integrated through both at rtol 1e-7 ends at the same state to 1e-5 (at the problem's rtol
+    1e-4 the two differ by 2e-4, the integration error, as two IDAS runs of one DAE may)."""
+    import casadi as ca
+
+    from jbopt.simulator import Simulator
+
+    tight = replace(rig.solver, rtol=1e-7, atol=1e-10)
+    model = BearingModel(replace(_liner(rig, 2e-3, 2e9, 0.4), solver=tight), (12, 2))
+    rigid = BearingModel(rig, (12, 2))
+    assert rigid.simulation_dae is rigid.dae  # nothing to change without a local compliance
+    sim_dae, dae = model.simulation_dae, model.dae
+    assert sim_dae is not dae
+    x, z = rest_equilibrium(model)
+    L = model.layout
+    x_off = np.array(x, float)
+    x_off[L.film] *= 1.01
+    x_off[L.speed] = 0.05
+    pv, values = model.parameters(), {}
+    for name, d in (("unrolled", dae), ("implicit", sim_dae)):
+        rhs, xz = ca.vertcat(d["ode"], d["alg"]), ca.vertcat(d["x"], d["z"])
+        f = ca.Function("f", [d["x"], d["z"], d["p"], d["t"]], [rhs, ca.jacobian(rhs, xz)])
+        values[name] = [np.asarray(ca.densify(v)) for v in f(x_off, z, pv, 0.0)]
+    (r0, J0), (r1, J1) = values["unrolled"], values["implicit"]
+    assert np.abs(r1 - r0).max() <= 1e-10 * np.abs(r0).max()
+    assert np.abs(J1 - J0).max() <= 1e-7 * np.abs(J0).max()
+    sim = Simulator.of(model)
+    p_start = model.parameters(duration=0.05, torque_driven=True, drive_torque=8.0)
+    ends = []
+    for differentiable in (True, False):
+        out = sim.integrator((1.0,), differentiable=differentiable)(x0=x, z0=z, p=p_start)
+        ends.append(np.asarray(out["xf"]).ravel())
+    assert ends[1][L.speed] > 0.1 * ends[0][L.speed] > 0  # the shaft has started
+    np.testing.assert_allclose(ends[1], ends[0], rtol=1e-5, atol=1e-7)
