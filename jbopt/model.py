@@ -829,8 +829,8 @@ class BearingModel:
         """The DAE for integrations whose derivatives nobody takes (cycles, wear blocks): the
         same values, but the Jacobian of each local elastic gap from the implicit function,
         du/dx = −g_x/g_u at the converged iterate (held by ca.stop_diff), instead of through the
-        unrolled Newton steps. The Jacobian that IDAS refreshes costs 2.6x less on the elastic rig
-        (32x8), the same results to eight digits; forward sensitivities through it were 13x
+        unrolled Newton steps. The Jacobian that IDAS refreshes costs 2.3x less on the elastic rig
+        (32x8), the cycle the same to nine digits; forward sensitivities through it were 13x
         slower (measured, docs/speed.md), so :attr:`dae` keeps the unrolled form for them.
         ``dae`` itself without a local compliance."""
         if not self._dae_gap_iterates:

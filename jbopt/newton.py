@@ -113,8 +113,9 @@ class _PermutedLU:
         self._lu, self._perm = lu, perm
 
     def solve(self, b):
-        x = np.empty_like(np.asarray(b, float))
-        x[self._perm] = self._lu.solve(np.ascontiguousarray(np.asarray(b, float)[self._perm]))
+        b = np.asarray(b, float)
+        x = np.empty_like(b)
+        x[self._perm] = self._lu.solve(np.ascontiguousarray(b[self._perm]))
         return x
 
 
