@@ -58,8 +58,7 @@ def bench(problem, grid, samples):
         i = int(np.argmin(np.abs(cycle.t - starts[k])))
         t0 = time.process_time()
         tr = sim.integrate(cycle.x[i], cycle.z[i], [seg], t0=float(cycle.t[i]),
-                           pieces=lambda s: [(0.0, 1.0, uniform_taus(samples))],
-                           wear_depth=None)
+                           pieces=lambda s: [(0.0, 1.0, uniform_taus(samples))])
         cpu = time.process_time() - t0
         if tr.failure is not None:
             raise RuntimeError(f"segment {k}: IDAS failed at t = {tr.failure[0]:.6g} s")

@@ -228,7 +228,6 @@ class Simulator:
                         [np.zeros(m.layout.n_q)], [m.parameters(wear_depth=wear)],
                         [segments[0].phase], [0.0])
         t, qacc = t0, np.zeros(m.layout.n_q)
-        tr.stats["segments"] = []
         for seg in segments:
             seg_stats = _new_counters(phase=seg.phase, t_start=t, t_end=t, cpu_time=0.0)
             tr.stats["segments"].append(seg_stats)
