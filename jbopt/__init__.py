@@ -66,12 +66,8 @@ def __getattr__(name):
         globals()[name] = value  # once imported, an ordinary attribute
         return value
     if name == "__version__":
-        from importlib.metadata import PackageNotFoundError, version
+        from jbopt._version import __version__ as value
 
-        try:
-            value = version("jbopt")
-        except PackageNotFoundError:  # running from a source tree that is not installed
-            value = "0+unknown"
         globals()[name] = value
         return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -50,6 +50,8 @@ import warnings
 
 import numpy as np
 
+from jbopt.roots import brentq  # not scipy.optimize's: 0.2-0.5 s of import (jbopt/roots.py)
+
 __all__ = ["GridWarning", "auto_grid", "resolve_grid", "on_grid", "grid_call", "sommerfeld",
            "predicted_errors", "supply_mismatches", "ERROR_MODEL", "theta_window"]
 
@@ -111,8 +113,6 @@ def sommerfeld(problem) -> float:
 
 def _short_bearing(problem) -> tuple[float, float]:
     """(ε, ψ) at top speed, Ocvirk's short bearing (as jbopt.steady's first guess), ε ≤ 0.99."""
-    from scipy.optimize import brentq
-
     b = problem.bearing
     c, R, B = b.radial_clearance, 0.5 * b.diameter, b.width
     U = problem.cycle.top_speed * R
@@ -489,8 +489,6 @@ def resting_contact_arc(problem) -> float | None:
     hi = 1.0 + 10 * sigma / c
     while excess(hi) < 0:
         hi += 10 * sigma / c
-    from scipy.optimize import brentq  # scipy.optimize on first use: 0.2-0.3 s of `import jbopt`
-
     e = brentq(excess, 1.0 - cut + 1e-12, hi, xtol=1e-14)
     lam0 = (c / sigma) * (1 - e)
     level = CONTACT_ARC_LEVEL * float(gt.greenwood_tripp_f52(lam0))

@@ -40,6 +40,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from jbopt.roots import brentq  # not scipy.optimize's: 0.2-0.5 s of import (jbopt/roots.py)
+
 SAFETY_FACTOR = 1.25  # Roache's GCI, three or more grids, observed order near the formal one
 SAFETY_FACTOR_UNCERTAIN = 3.0  # Roache's GCI when the observed order is not to be trusted
 #: formal order of the scheme per refined direction (module docstring): the upwinded Couette
@@ -139,8 +141,6 @@ def observed_order(values, cell_sizes, *, formal_order=FORMAL_ORDER["both"],
     if target >= _log_ratio(MAX_ORDER, r21, r32):
         p_obs = None
     else:
-        from scipy.optimize import brentq  # on first use: 0.2-0.3 s of `import jbopt`
-
         p_obs = brentq(lambda q: _log_ratio(q, r21, r32) - target, 1e-9, MAX_ORDER, xtol=1e-14,
                        rtol=1e-15)
     if p_obs is None or p_obs > ORDER_BAND * pf:

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from jbopt.roots import brentq  # not scipy.optimize's: 0.2-0.5 s of import (jbopt/roots.py)
+
 
 @dataclass(frozen=True)
 class FilmGrid:
@@ -355,8 +357,6 @@ def graded_edges(nc: int, centre: float, half_width: float, size_ratio: float,
         return np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]) * np.diff(th))])
 
     lo, hi = 2 * np.pi / nc / size_ratio, 2 * np.pi / nc  # N(lo) ≥ nc ≥ N(hi)
-    from scipy.optimize import brentq  # scipy.optimize on first use: 0.2-0.3 s of `import jbopt`
-
     h = brentq(lambda h: count(h)[-1] - nc, lo, hi, xtol=1e-14 * hi, rtol=1e-14)
     cum = count(h)
     cum *= nc / cum[-1]

@@ -32,6 +32,7 @@ from jbopt.newton import (
     newton,
     pseudo_transient_newton,
 )
+from jbopt.roots import brentq  # not scipy.optimize's: 0.2-0.5 s of import (jbopt/roots.py)
 from jbopt.simulator import Simulator
 
 # largest accepted residual of the local elastic equation (units of the clearance c): 1e-8 c is
@@ -70,8 +71,6 @@ def _shaft_guess_on_asperities(model, wear):
     lo, hi = 0.5 - edge, 1.0 + 10 * model.pair.sigma / c  # a tilted shaft touches at an edge
     while excess(hi) < 0:
         hi += 10 * model.pair.sigma / c
-    from scipy.optimize import brentq  # scipy.optimize on first use: 0.2-0.3 s of `import jbopt`
-
     return brentq(excess, lo, hi, xtol=1e-12)
 
 
@@ -147,8 +146,6 @@ def _ocvirk_guess(model, omega, load):
     if U <= 0 or w_of(0.95) < load:
         eps = 0.95
     else:
-        from scipy.optimize import brentq
-
         eps = brentq(lambda e: w_of(e) - load, 1e-6, 0.95)
     psi = np.arctan2(np.pi * np.sqrt(1 - eps**2), 4 * eps)
     return eps, psi

@@ -34,6 +34,7 @@ import numpy as np
 
 from jbopt.autogrid import grid_call
 from jbopt.results import LIFT_OFF_SHARE
+from jbopt.roots import brentq  # not scipy.optimize's: 0.2-0.5 s of import (jbopt/roots.py)
 
 __all__ = ["StribeckCurve", "stribeck", "hersey_number", "lift_off_rotation", "LEVER_RATIO",
            "FULL_FILM_LAMBDA"]
@@ -235,8 +236,6 @@ class _Sweep:
         """ω in [w_lo, w_hi] where fun(state) = level, by brentq on ln ω (ln of the quantity,
         both decade-spanning), to 1e-4 in ln ω."""
         g = lambda lw: math.log(max(fun(self.at(math.exp(lw))), 1e-300)) - math.log(level)  # noqa: E731
-        from scipy.optimize import brentq  # here: scipy.optimize costs 0.5 s of `import jbopt`
-
         return math.exp(brentq(g, math.log(w_lo), math.log(w_hi), xtol=1e-4))
 
 

@@ -19,13 +19,29 @@ Angles and angular speeds: pint treats the radian as dimensionless, so ``"3000 H
 become 3000 rad/s. To avoid that trap an angle must carry an angle unit (rad, deg, turn, …) and an
 angular speed must carry one too (rpm, rad/s, deg/s, revolution/s, rev/min); dimensions other than
 angles reject angle units.
+
+Conversions are remembered between runs. A problem file's units are few ("mm", "kN", "rpm",
+"degC"), and importing pint and building its registry costs half a second of every
+``jbopt simulate``. So the scale and offset that pint finds for a (unit, dimension) pair are
+stored in ``units-<key>.json`` under :func:`cache_dir`. Once a pair is stored, a quantity in it is
+read without pint, as ``number * scale + offset``. That is the same float operation pint performs.
+A pair is stored only after pint has accepted it (every check below passed) and the stored form
+has given pint's float bit for bit. Anything else (an expression, a new unit, an error) goes
+through pint as before. The file's key changes with pint's installation and with
+:data:`DIMENSIONS`. ``JBOPT_CACHE_DIR`` moves the cache; ``JBOPT_CACHE_DIR=off`` turns it off.
 """
 from __future__ import annotations
 
 import functools
+import json
 import math
 import numbers
+import os
+import re
+import sys
+import zlib
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # annotations only: pint itself is imported on first use
@@ -169,6 +185,13 @@ def parse_quantity(text: object, dimension: str, key: str = "value") -> float:
         stripped = text.strip()
         if not any(ch.isdigit() for ch in stripped):
             raise QuantityError(key, text, f"has no number; {_needs(dim)}")
+        split = _number_and_unit(stripped)
+        value = _from_cache(split, dim.name)
+        if value is not None:
+            if not math.isfinite(value):
+                raise QuantityError(
+                    key, text, f"must be finite (not NaN or infinite); {_needs(dim)}")
+            return value
         ureg = _registry()
         try:
             q = ureg.parse_expression(stripped)
@@ -180,6 +203,8 @@ def parse_quantity(text: object, dimension: str, key: str = "value") -> float:
         if not isinstance(q, pint.Quantity):  # a plain number in a string, e.g. "0.02"
             q = ureg.Quantity(q)
         value = _to_si(q, dim, key, text)
+        if split is not None:
+            _remember(split, dim.name, q, value)
     if not math.isfinite(value):
         raise QuantityError(key, text, f"must be finite (not NaN or infinite); {_needs(dim)}")
     return value
@@ -219,6 +244,132 @@ def _to_si(q: pint.Quantity, dim: Dimension, key: str, text: str) -> float:
     if q.units == target:  # no conversion at all: keeps repr-written values bit-exact
         return float(q.magnitude)
     return float(q.to(target).magnitude)
+
+
+# ----------------------------------------------------------------------------------------------
+# conversions remembered between runs (module docstring)
+# ----------------------------------------------------------------------------------------------
+# "48 mm", "-40 degC", "5e-3 kg*m^2": a plain decimal number, then a unit with no number in it
+# other than exponents ("^3", "**2") and a leading "1/"
+_NUMBER_UNIT = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*)")
+_EXPONENT = re.compile(r"(\*\*|\^)\s*[+-]?\d+")
+
+
+def _number_and_unit(text: str) -> tuple[str, str] | None:
+    """(number, unit) of a quantity the cache can hold, or None (pint reads it)."""
+    m = _NUMBER_UNIT.fullmatch(text)
+    if m is None or not m.group(2):
+        return None
+    number, unit = m.groups()
+    bare = _EXPONENT.sub("", unit[2:] if unit.startswith("1/") else unit)
+    if any(ch.isdigit() for ch in bare) or bare[:1] in "*/+-().eE":
+        return None
+    return number, unit
+
+
+def cache_dir() -> Path | None:
+    """Where jbopt keeps what it computes once per installation (``None``: nowhere).
+
+    ``JBOPT_CACHE_DIR`` if set (``off``: no cache), else the platform's user cache folder."""
+    env = os.environ.get("JBOPT_CACHE_DIR")
+    if env is not None:
+        return None if env.strip().lower() in ("", "off", "0", "no") else Path(env)
+    if sys.platform == "win32":
+        base = os.environ.get("LOCALAPPDATA") or Path.home() / "AppData" / "Local"
+    elif sys.platform == "darwin":
+        base = Path.home() / "Library" / "Caches"
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "jbopt"
+
+
+@functools.lru_cache(maxsize=None)
+def _cache_file() -> Path | None:
+    """The cache file of this pint installation and these dimension rules."""
+    folder = cache_dir()
+    if folder is None:
+        return None
+    import importlib.util
+
+    spec = importlib.util.find_spec("pint")
+    try:  # pint's own files identify its version without importing it (or its metadata)
+        stamp = f"{spec.origin}|{os.stat(spec.origin).st_mtime_ns}"
+    except (AttributeError, TypeError, OSError):
+        return None
+    key = zlib.crc32(f"{stamp}|{sorted(DIMENSIONS.items())!r}".encode())
+    return folder / f"units-{key:08x}.json"
+
+
+@functools.lru_cache(maxsize=None)
+def _stored() -> dict:
+    """{"dimension|unit": [scale, offset]} read from the cache file (empty if none)."""
+    path = _cache_file()
+    try:
+        data = json.loads(path.read_text()) if path is not None else {}
+    except (OSError, ValueError):
+        return {}
+    return {k: v for k, v in data.items() if isinstance(v, list) and len(v) == 2}
+
+
+def forget_cache() -> None:
+    """Read the cache location and file again on next use (after ``JBOPT_CACHE_DIR`` changed)."""
+    _cache_file.cache_clear()
+    _stored.cache_clear()
+
+
+def _linear(number: str, scale: float, offset: float) -> float:
+    # the operation pint performs: magnitude * factor (offset units: then + offset)
+    value = float(number)
+    if offset == 0.0:
+        return value if scale == 1.0 else value * scale
+    return value * scale + offset
+
+
+def _from_cache(split, dimension: str) -> float | None:
+    if split is None:
+        return None
+    entry = _stored().get(f"{dimension}|{split[1]}")
+    return None if entry is None else _linear(split[0], *entry)
+
+
+def _remember(split, dimension: str, q, value: float) -> None:
+    """Store the (unit, dimension) pair of an accepted quantity if its linear form is exact."""
+    path = _cache_file()
+    if path is None or not math.isfinite(value):
+        return
+    entry = _scale_offset(split[1], DIMENSIONS[dimension])
+    if entry is None or _linear(split[0], *entry) != value:
+        return  # not pint's operation to the bit: this unit stays with pint
+    stored = _stored()
+    stored[f"{dimension}|{split[1]}"] = list(entry)
+    try:  # written whole and renamed: a concurrent reader sees the old file or the new one
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(stored, indent=0, sort_keys=True))
+        os.replace(tmp, path)
+    except OSError:  # a read-only home: every run reads its units with pint, as before
+        pass
+
+
+def _scale_offset(unit: str, dim: Dimension) -> tuple[float, float] | None:
+    """pint's factor and offset from ``unit`` (text) to the SI unit of dim, or None."""
+    import pint
+
+    ureg = _registry()
+    try:
+        u = ureg.parse_units(unit)
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError):
+        return None
+    if dim.name == "temperature" and _is_offset(u):
+        units = dict(u._units)  # noqa: SLF001 - UnitsContainer mapping
+        if len(units) != 1 or next(iter(units.values())) != 1:
+            return None
+        conv = ureg._units[next(iter(units))].converter  # noqa: SLF001 - pint's definition
+        return float(conv.scale), float(conv.offset)
+    target = ureg.Unit(dim.si_unit) if dim.si_unit else ureg.Unit("dimensionless")
+    if u == target:
+        return 1.0, 0.0
+    return float(ureg.Quantity(1, u).to(target).magnitude), 0.0
 
 
 def format_quantity(value: float, dimension: str) -> str | float:

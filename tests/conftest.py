@@ -6,11 +6,19 @@ problems below are shared safely; ``rig_model(grid)`` caches one BearingModel pe
 """
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import _paths
 import pytest
 from _paths import PROBLEMS, ROOT, TESTRIG, TESTRIG_ELASTIC
+
+# the unit conversions jbopt remembers between runs (jbopt.units) go to a folder of this test
+# process (and of the commands it starts), not to the user's cache: a test then never depends on
+# what an earlier run left there
+os.environ.setdefault("JBOPT_CACHE_DIR",
+                      str(Path(tempfile.gettempdir()) / f"jbopt-test-cache-{os.getpid()}"))
 
 TIERS = ("unit", "integration", "validation", "regression")
 TESTS = Path(__file__).resolve().parent

@@ -40,13 +40,9 @@ class Parser(argparse.ArgumentParser):
 
 
 def version() -> str:
-    try:
-        from importlib.metadata import PackageNotFoundError
-        from importlib.metadata import version as _v
+    from jbopt._version import __version__
 
-        return _v("jbopt")
-    except PackageNotFoundError:  # pragma: no cover - running from a source tree
-        return "unknown"
+    return __version__
 
 
 # ----------------------------------------------------------------------------------------------

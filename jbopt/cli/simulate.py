@@ -12,7 +12,6 @@ from jbopt.cli.common import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_USAGE,
-    figure_step,
     grid_type,
     make_out_dir,
     not_written,
@@ -42,25 +41,27 @@ def add_parser(sub):
     p.set_defaults(run=run)
 
 
-def _write(result, out, problem, plots) -> list[str]:
-    """The data files, then each plot of jbopt.plots.cycle.PLOTS (as save_cycle_plots), one at a
-    time: a Ctrl-C ends the writing after the file in progress, naming those not written."""
+def _write(result, out, problem, workers) -> list[str]:
+    """The data files, then the plots of jbopt.plots.cycle.PLOTS (as save_cycle_plots) drawn by
+    ``workers`` (jbopt.plots.workers; None: no plots). A Ctrl-C ends the writing after the files
+    in progress, naming those not written."""
     from jbopt import io
 
-    steps = [lambda: [p.name for p in io.save_cycle(result, out, problem).values()]]
     expected = [io.SUMMARY_FILE, io.TIMESERIES_FILE, io.FIELDS_FILE, io.PROBLEM_FILE]
-    if plots:
-        try:  # matplotlib's first import, before any file: a Ctrl-C here writes none
-            from jbopt.plots.cycle import NEEDS_MODEL, PLOTS
-        except KeyboardInterrupt:
-            raise interrupt.Interrupted(not_written(out, expected, note=" and the plots")) from None
-        for name, plot in PLOTS.items():
-            if name in NEEDS_MODEL and getattr(result, "model", None) is None:
-                continue
-            path = out / f"{name}.png"
-            steps.append(figure_step(plot, result, path))
-            expected.append(path.name)
-    return write_in_order(steps, out, expected)
+    try:  # the figures' names come from a worker, which has matplotlib imported
+        names = [] if workers is None else workers.names(result)
+    except KeyboardInterrupt:
+        raise interrupt.Interrupted(not_written(out, expected, note=" and the plots")) from None
+    expected += [f"{name}.png" for name in names]
+    steps = [lambda: [p.name for p in io.save_cycle(result, out, problem).values()]]
+    written = write_in_order(steps, out, expected)
+    if workers is None:
+        return written
+    try:
+        return written + workers.draw(result, out, names)
+    except KeyboardInterrupt:
+        raise interrupt.Interrupted(
+            not_written(out, expected, written + workers.written)) from None
 
 
 def run(args, prog="jbopt simulate") -> int:
@@ -74,9 +75,7 @@ def run(args, prog="jbopt simulate") -> int:
 
     warn_grid(problem, prog=prog)
 
-    from jbopt.cycle import CycleError, simulate_cycle
     from jbopt.model import BearingModel
-    from jbopt.steady import EquilibriumError
 
     g, cyc = problem.grid, problem.cycle
     if cyc.segments:
@@ -97,6 +96,26 @@ def run(args, prog="jbopt simulate") -> int:
     say(args.quiet, f"  model built in {time.perf_counter() - t0:.2f} s: "
          + str(model).splitlines()[-1].strip())
     sys.stdout.flush()
+    with _plot_workers(model, not args.no_plots) as workers:
+        return _cycle(problem, model, out, workers, args, prog)
+
+
+def _plot_workers(model, plots: bool):
+    """The processes that draw the plots, forked now so that they get ready while the cycle
+    runs (jbopt.plots.workers); a no-op context without plots."""
+    import contextlib
+
+    if not plots:
+        return contextlib.nullcontext(None)
+    from jbopt.plots.workers import PlotWorkers
+
+    return PlotWorkers(model)
+
+
+def _cycle(problem, model, out, workers, args, prog) -> int:
+    from jbopt.cycle import CycleError, simulate_cycle
+    from jbopt.steady import EquilibriumError
+
     code = EXIT_OK
     try:
         result = simulate_cycle(problem, model=model, progress=not args.quiet)
@@ -113,7 +132,7 @@ def run(args, prog="jbopt simulate") -> int:
     if result is None:
         return code
     print(result)
-    names = _write(result, out, problem, not args.no_plots)
+    names = _write(result, out, problem, workers)
     what = "partial result" if code else "results"
     print(f"{what} written to {out}: {', '.join(names)}")
     return code

@@ -484,6 +484,7 @@ def test_simulate_writes_the_figures_of_save_cycle_plots(tmp_path, monkeypatch):
     import jbopt.io
     from jbopt.cli.simulate import _write
     from jbopt.plots import cycle as plots
+    from jbopt.plots.workers import PlotWorkers
 
     for with_model in (True, False):
         result = SimpleNamespace(model=object() if with_model else None)
@@ -494,7 +495,9 @@ def test_simulate_writes_the_figures_of_save_cycle_plots(tmp_path, monkeypatch):
         for name in plots.PLOTS:
             monkeypatch.setitem(plots.PLOTS, name, lambda r, path: command.append(Path(path)))
         monkeypatch.setattr(jbopt.io, "save_cycle", lambda *a: {})
-        written = _write(result, tmp_path, None, plots=True)
+        # no worker processes: the recorders run in this process (tests/unit/test_plot_workers.py
+        # checks that the workers draw what this process draws)
+        written = _write(result, tmp_path, None, PlotWorkers(None, n=0))
         assert command == library and written == [p.name for p in library]
 
 

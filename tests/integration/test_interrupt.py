@@ -178,10 +178,13 @@ def _ctrl_c_before(fn):
 @pytest.mark.parametrize("at", ["summary.json", "film.png"])
 def test_ctrl_c_while_simulate_writes_names_the_files_not_written(at, tmp_path, monkeypatch):
     """The file in progress is finished (a half-written file would look complete), the rest is
-    not written, and the one line names them. 16x4: the cycle only has to exist."""
+    not written, and the one line names them. 16x4: the cycle only has to exist. The figures
+    are drawn here, in order (JBOPT_PLOT_WORKERS=0), so the files written are known; a Ctrl-C
+    while worker processes draw is tests/unit/test_plot_workers.py's."""
     import jbopt.io
     from jbopt.plots.cycle import NEEDS_MODEL, PLOTS
 
+    monkeypatch.setenv("JBOPT_PLOT_WORKERS", "0")
     if at == "summary.json":
         monkeypatch.setattr(jbopt.io, "save_cycle", _ctrl_c_before(jbopt.io.save_cycle))
     else:

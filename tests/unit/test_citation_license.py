@@ -6,6 +6,8 @@ import re
 
 from _paths import ROOT, tomllib
 
+import jbopt._version
+
 
 def _top_level(text: str) -> dict:
     """``key: value`` lines of a CFF file that start in column 0 (values unquoted)."""
@@ -23,7 +25,9 @@ def test_citation_matches_the_package():
     keys = _top_level(text)
     assert keys["cff-version"] == "1.2.0"
     assert {"message", "title", "authors", "references", "type"} <= set(keys)
-    assert keys["version"] == project["version"]  # a release bumps both
+    # the version is written once, in jbopt/_version.py (pyproject reads it from there)
+    assert project["dynamic"] == ["version"]
+    assert keys["version"] == jbopt._version.__version__  # a release bumps both
     assert keys["license"] == project["license"]["text"]
     # the study the physics follows (README, docs/laws.md), cited under references
     assert "10.1016/j.triboint.2018.06.031" in text.split("references:", 1)[1]

@@ -117,3 +117,115 @@ def test_format_parse_round_trip_is_exact(x, dimension):
     # bit for bit (no tolerance).
     written = format_quantity(x, dimension)
     assert parse_quantity(written, dimension, "k") == x
+
+
+# -- conversions remembered between runs (jbopt/units.py, module docstring) ----------------------
+@pytest.fixture
+def unit_cache(tmp_path, monkeypatch):
+    """A cache of its own, empty; the cache state of the session is restored afterwards."""
+    from jbopt import units
+
+    monkeypatch.setenv("JBOPT_CACHE_DIR", str(tmp_path / "cache"))
+    units.forget_cache()
+    yield tmp_path / "cache"
+    units.forget_cache()
+
+
+CACHEABLE = ["48 mm", "0.25 µm", "0.25 μm", "3000 rpm", "3000 rev/min", "10 mPa*s", "10 mPa s",
+             "10 cP", "90 degC", "-40 degC", "194 degF", "1.5 GPa", "2 kN", "180 deg",
+             "850 kg/m^3", "5e-3 kg*m^2", "5e-3 kg m**2", "500 ms", "1 mm/s", "2 %", "2e-8 1/Pa",
+             "1.5 kW", "+7.25e+2 um"]
+
+
+def _dimension_of(text):
+    for name, dim in DIMENSIONS.items():
+        try:
+            parse_quantity(text, name, "k")
+            return name
+        except QuantityError:
+            continue
+    raise AssertionError(text)
+
+
+@pytest.mark.parametrize("text", CACHEABLE)
+def test_a_remembered_unit_gives_pints_float_to_the_bit(text, unit_cache):
+    """The first read goes through pint and stores the unit; the second is read from the cache,
+    by the stored scale and offset. Both must be the same float (==, not approx): problem files
+    written with repr and read back must stay bit-exact, and goldens were made through pint."""
+    from jbopt import units
+
+    dimension = _dimension_of(text)
+    first = parse_quantity(text, dimension, "k")  # through pint
+    units.forget_cache()
+    split = units._number_and_unit(text)
+    assert split is not None and units._from_cache(split, dimension) is not None, text
+    again = parse_quantity(text, dimension, "k")
+    assert again == first and isinstance(again, float)
+    for number in ("0", "-3.5", "1e-300", "123456789.123"):  # other numbers in the same unit
+        other = f"{number} {split[1]}"
+        units.forget_cache()
+        cached = parse_quantity(other, dimension, "k")
+        with_pint = units._to_si(units._registry().parse_expression(other),
+                                 DIMENSIONS[dimension], "k", other)
+        assert cached == with_pint, other
+
+
+@pytest.mark.parametrize("text, dimension", [
+    ("3000 Hz", "angular_speed"), ("90 degC", "temperature_difference"),
+    ("10 mPa*s", "length"), ("180 deg", "length"), ("2 foobars", "length"),
+])
+def test_a_refused_quantity_is_never_remembered(text, dimension, unit_cache):
+    """Only quantities pint accepted are stored: the same mistake fails the same way twice."""
+    from jbopt import units
+
+    for _ in range(2):
+        with pytest.raises(QuantityError, match="k = "):
+            parse_quantity(text, dimension, "k")
+        units.forget_cache()
+    assert units._from_cache(units._number_and_unit(text), dimension) is None
+
+
+@pytest.mark.parametrize("text", ["(1/3) mm", "2 * 3 mm", "3 mm + 2 mm", "1e3", "mm"])
+def test_expressions_go_to_pint(text):
+    from jbopt import units
+
+    assert units._number_and_unit(text) is None
+
+
+def test_a_cached_problem_file_is_read_without_pint(tmp_path):
+    """The point of the cache: the second `load_problem` of a problem file imports no pint."""
+    import os
+    import subprocess
+    import sys
+
+    from _paths import ROOT, TESTRIG
+
+    code = ("import sys; from jbopt import load_problem; load_problem(sys.argv[1]); "
+            "print('pint' in sys.modules)")
+    env = dict(os.environ, JBOPT_CACHE_DIR=str(tmp_path / "cache"))
+    runs = [subprocess.run([sys.executable, "-c", code, str(TESTRIG)], capture_output=True,
+                           text=True, env=env, cwd=ROOT, check=True).stdout.split()
+            for _ in range(2)]
+    assert runs == [["True"], ["False"]]
+
+
+def test_the_cache_can_be_off_or_unwritable(tmp_path, monkeypatch):
+    """JBOPT_CACHE_DIR=off writes nothing; a folder that cannot be written, or a damaged cache
+    file, leaves every quantity to pint, with the same answers."""
+    from jbopt import units
+
+    monkeypatch.setenv("JBOPT_CACHE_DIR", "off")
+    units.forget_cache()
+    assert units.cache_dir() is None and parse_quantity("48 mm", "length") == 0.048
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("JBOPT_CACHE_DIR", str(blocker / "cache"))
+    units.forget_cache()
+    assert parse_quantity("48 mm", "length") == 0.048
+    monkeypatch.setenv("JBOPT_CACHE_DIR", str(tmp_path / "cache"))
+    units.forget_cache()
+    parse_quantity("48 mm", "length")
+    units._cache_file().write_text("{ damaged")
+    units.forget_cache()
+    assert parse_quantity("24 um", "length") == 24e-6
+    units.forget_cache()
