@@ -15,10 +15,15 @@ before a change) and prints both.
 
 The second table takes one simulate run apart (one subprocess per repetition, the same steps as
 the command: jbopt.problem.load_problem, jbopt.model.BearingModel, jbopt.cycle.simulate_cycle,
-jbopt.io.save_cycle, jbopt.plots.save_cycle_plots): the import of jbopt and its command line, the
-problem load (pint's registry is built by the first quantity read), the model build, the
-integration (rest equilibrium and the cycle), writing the files, the plots (matplotlib is
-imported by the first of them).
+jbopt.io.save_cycle and the plot workers of jbopt.plots.workers, forked after the model build as
+the command forks them): the import of jbopt and its command line, the problem load, the model
+build, the integration (rest equilibrium and the cycle), writing the files, the plots (from the
+end of the integration to the last figure saved). A tree from before the plot workers draws its
+plots in-process (jbopt.plots.save_cycle_plots). The last lines give each figure's CPU seconds
+in its worker and the plots' share of the command (the two simulate rows' difference).
+
+The unit conversions that jbopt.units remembers are read from the user's cache (the first run
+of the first row stores them; ``JBOPT_CACHE_DIR`` moves it, docs/cli.md).
 """
 from __future__ import annotations
 
@@ -51,13 +56,25 @@ problem = load_problem(sys.argv[1])
 mark("problem load")
 model = BearingModel(problem)
 mark("model build")
+from pathlib import Path
+try:  # as jbopt simulate: the plot workers are forked now and get ready during the integration
+    from jbopt.plots.workers import PlotWorkers
+    workers = PlotWorkers(model)
+except ImportError:  # a tree from before jbopt.plots.workers: the plots are drawn in-process
+    workers = None
 result = simulate_cycle(problem, model=model)
 mark("integration")
 save_cycle(result, sys.argv[2], problem)
 mark("writing")
-from jbopt.plots import save_cycle_plots
-save_cycle_plots(result, sys.argv[2])
+if workers is None:
+    from jbopt.plots import save_cycle_plots
+    save_cycle_plots(result, sys.argv[2])
+else:
+    workers.draw(result, Path(sys.argv[2]), workers.names(result))
 mark("plots")
+if workers is not None:
+    workers.close()
+print(json.dumps({} if workers is None else workers.cpu_seconds))
 print(json.dumps([(n, t - t0, c - c0) for (n, t, c), (_, t0, c0) in zip(marks[1:], marks)]))
 """
 
@@ -93,11 +110,13 @@ def rows(tree: Path, repeat: int) -> dict:
         }
         for name, argv in cases.items():
             out[name] = [_run(argv, tree, tree)[:2] for _ in range(repeat)]
-        phases = []
+        phases, figures = [], []
         for _ in range(repeat):
             stdout = _run([py, "-c", PHASES, PROBLEM, str(Path(tmp) / "c")], tree, tree)[2]
-            phases.append(json.loads(stdout.strip().splitlines()[-1]))
-    return {"rows": out, "phases": phases}
+            lines = stdout.strip().splitlines()
+            phases.append(json.loads(lines[-1]))
+            figures.append(json.loads(lines[-2]) if len(lines) > 1 else {})
+    return {"rows": out, "phases": phases, "figures": figures}
 
 
 def _stats(values):
@@ -120,6 +139,16 @@ def show(label: str, res: dict):
         wm = statistics.median(run[i][1] for run in res["phases"])
         cm = statistics.median(run[i][2] for run in res["phases"])
         print(f"    {name:16} {wm:>8.3f} s wall {cm:>8.3f} s CPU")
+    figures = [f for f in res.get("figures", []) if f]
+    if figures:  # the trees with jbopt.plots.workers: CPU s of each figure in its worker
+        cpu = {n: statistics.median(f.get(n, 0.0) for f in figures) for n in figures[0]}
+        print("  the figures, CPU s in the plot workers (median): "
+              + ", ".join(f"{n} {c:.2f}" for n, c in cpu.items())
+              + f"; all {sum(cpu.values()):.2f}")
+    rows_ = res["rows"]
+    plots = (statistics.median(w for w, _ in rows_["simulate (with plots)"])
+             - statistics.median(w for w, _ in rows_["simulate --no-plots"]))
+    print(f"  the plots' share of jbopt simulate: {plots:.3f} s wall (with plots - --no-plots)")
 
 
 def main(argv=None):

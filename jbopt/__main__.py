@@ -1,4 +1,4 @@
-"""``python -m jbopt`` is the ``jbopt`` command."""
-from jbopt.cli import main
+"""``python -m jbopt`` is the ``jbopt`` command (:func:`jbopt.cli.entry`)."""
+from jbopt.cli import entry
 
-raise SystemExit(main())
+entry()

@@ -103,6 +103,27 @@ def main(argv=None) -> int:
         return 130  # EXIT_INTERRUPTED (jbopt.cli.common may not be imported yet)
 
 
+def entry() -> None:
+    """The ``jbopt`` console script and ``python -m jbopt``: :func:`main`, then a quick exit.
+
+    When the command is done, the exit handlers run (``atexit``: multiprocessing, dask, logging,
+    weakref finalizers) and stdout and stderr are flushed, as on a normal exit. Then the process
+    ends without tearing the interpreter down object by object. With a built model and CasADi
+    loaded that teardown took 0.1-0.25 s of every command, for memory the system frees at
+    once anyway. ``main`` itself returns normally, for callers in Python."""
+    import atexit
+    import os
+
+    code = main()
+    atexit._run_exitfuncs()  # noqa: SLF001 - the handlers a normal exit runs
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said on it
+            pass
+    os._exit(code)
+
+
 def _is_interrupted(err) -> bool:
     """True for a jbopt.interrupt.Interrupted (its message says where the run stood)."""
     module = sys.modules.get("jbopt.interrupt")

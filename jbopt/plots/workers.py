@@ -266,16 +266,47 @@ def _serve(model, conn):
 
 
 def _warm_up():
-    """What every first figure pays once: matplotlib's import, the font, text layout, mathtext,
-    a colour map and the PNG writer."""
+    """What every first figure of a kind pays once, paid while the cycle runs: matplotlib's
+    import, the font at each size the figures use, text layout, legends, log and secondary axes,
+    twin axes, contours, line collections, patches, colour maps and norms, colour bars, and the
+    PNG writer. About 0.5 s, well inside the cycle's integration."""
     import io
 
-    from jbopt.plots.common import DPI, new_figure
+    import numpy as np
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize, SymLogNorm
+    from matplotlib.patches import Circle, FancyArrowPatch
 
-    fig, axes = new_figure(1, 2, size=(4.0, 2.0), margins=(0.5, 0.5, 0.4, 0.3, 0.6, 0.3))
-    axes[0, 0].plot([0, 1], [0, 1], label="a")
-    axes[0, 0].set_title(r"$h_{\min}$ [µm]")
-    axes[0, 0].legend()
-    mesh = axes[0, 1].pcolormesh([[0.0, 1.0], [1.0, 0.0]])
-    fig.colorbar(mesh, ax=axes[0, 1])
+    from jbopt.plots.common import DPI, colorbar_beside, new_figure
+
+    fig, axes = new_figure(2, 2, size=(6.0, 4.0), margins=(0.6, 0.6, 0.5, 0.4, 0.7, 0.5))
+    x = np.linspace(0.1, 1.0, 50)
+    ax = axes[0, 0]
+    ax.plot(x, x, label="a")
+    ax.axhline(0.5, ls="--", label="b")
+    ax.axvline(0.5, color="k")
+    ax.legend(fontsize="small")
+    ax.set_title("medium", fontsize="medium")
+    ax.text(0.1, 0.9, "x-small", fontsize="x-small")
+    ax.annotate("small", (0.5, 0.5), (0.7, 0.2), fontsize="small",
+                arrowprops={"arrowstyle": "->"})
+    ax.twinx().plot(x, 2 * x, color="tab:red")
+    ax = axes[0, 1]
+    ax.loglog(x, x ** 2)
+    ax.secondary_xaxis("top", functions=(lambda v: 2 * v, lambda v: v / 2))
+    ax.secondary_yaxis("right", functions=(lambda v: 2 * v, lambda v: v / 2))
+    ax = axes[1, 0]
+    ax.add_collection(LineCollection([np.c_[x, x], np.c_[x, 1 - x]], array=np.array([0., 1.])))
+    ax.add_patch(Circle((0.5, 0.5), 0.3, fill=False))
+    ax.add_patch(FancyArrowPatch((0.1, 0.1), (0.4, 0.4), arrowstyle="-|>", mutation_scale=10))
+    ax.set_yscale("symlog")
+    field = np.outer(np.sin(3 * x), np.cos(2 * x))
+    ax = axes[1, 1]
+    mesh = ax.pcolormesh(x, x, field[:-1, :-1], cmap="viridis", shading="flat",
+                         norm=SymLogNorm(linthresh=0.1, vmin=-1, vmax=1), rasterized=True)
+    ax.contour(x, x, field, levels=[0.0], colors="tab:red")
+    colorbar_beside(fig, mesh, axes[1, 1], "h").minorticks_off()
+    for cmap in ("magma_r", "inferno", "Blues", "plasma"):
+        ax.pcolormesh(x, x, field[:-1, :-1], cmap=cmap, norm=Normalize(0, 1))
+    fig.suptitle("large")
     fig.savefig(io.BytesIO(), format="png", dpi=DPI, pil_kwargs={"compress_level": 1})
