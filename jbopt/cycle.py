@@ -109,7 +109,8 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
 
     try:
         tr = sim.integrate(x, z, segments, pieces=cycle_pieces, wear_depth=wear,
-                           on_piece=on_piece if bar is not None else None)
+                           on_piece=on_piece if bar is not None else None,
+                           drive_power_limit=problem.cycle.drive_power_limit)
     finally:
         if bar is not None:
             bar.close()

@@ -80,6 +80,9 @@ def clustered_taus(n_out: int) -> tuple:
     return tuple(float(t) for t in (np.arange(1, n_out + 1) / n_out) ** 2)
 
 
+_MODEL_PROBLEM = object()  # Simulator.integrate: "the drive power limit of the model's problem"
+
+
 @dataclass
 class Trajectory:
     """Samples of an integration: times [s], states, quadratures (cumulative from the start),
@@ -218,15 +221,19 @@ class Simulator:
         return F, tuple(np.asarray(out[k]) for k in ("xf", "zf", "qf"))
 
     def integrate(self, x, z, segments, *, pieces, wear_depth=None, t0=0.0, on_piece=None,
-                  keep_going=None) -> Trajectory:
+                  keep_going=None, drive_power_limit=_MODEL_PROBLEM) -> Trajectory:
         """Integrate ``segments`` (jbopt.profile.Segment) from (x, z) at time t0 [s].
 
         ``pieces(segment)`` gives the calls a segment is split into, as (τ_a, τ_b, taus):
         the state and quadratures are carried across exactly. ``on_piece(t, x)`` is called after
         each piece with its end time [s] and state (progress); ``keep_going()`` False stops
         early. An IDAS failure ends the samples there and is recorded in ``Trajectory.failure``.
+        ``drive_power_limit`` [W] (None: none) caps the torque-driven pieces; by default the
+        model's problem's. A study that reuses one model across cycles passes its own.
         """
         m = self.model
+        if drive_power_limit is _MODEL_PROBLEM:
+            drive_power_limit = m.problem.cycle.drive_power_limit
         wear = np.zeros(m.grid.n_cells) if wear_depth is None else np.asarray(wear_depth, float)
         tr = Trajectory([t0], [np.asarray(x).ravel()], [np.asarray(z).ravel()],
                         [np.zeros(m.layout.n_q)], [m.parameters(wear_depth=wear)],
@@ -239,7 +246,7 @@ class Simulator:
             # largest constant torque that keeps |T|·ω ≤ P (jbopt.profile.driven_chunks)
             for piece, taus in ((c, taus) for a, b, taus in pieces(seg) for c in driven_chunks(
                     seg, a, b, lambda: x[m.layout.speed] * m.speed_ref,
-                    m.problem.shaft.polar_inertia, m.problem.cycle.drive_power_limit)):
+                    m.problem.shaft.polar_inertia, drive_power_limit)):
                 pv = m.parameters(duration=piece.duration, accel_start=piece.accel_start,
                                   accel_end=piece.accel_end, drive_torque=piece.drive_torque,
                                   torque_driven=piece.torque_driven, t_start=t, wear_depth=wear)

@@ -373,7 +373,10 @@ def _check_key(path, where, key):
 # ----------------------------------------------------------------------------------------------
 #: Keys of [cycle] that are DAE parameters (segment durations and accelerations), not structure:
 #: cases differing only in these reuse one model (BearingModel reads only cycle.top_speed).
-_CYCLE_PARAMETERS = ("ramp_up", "hold", "ramp_down", "rest", "segments", "drive_torque_limit")
+# cycle keys a built model does not depend on (jbopt.cycle.simulate_cycle reads them from the
+# case's own problem): cases that differ only in these share one model
+_CYCLE_PARAMETERS = ("ramp_up", "hold", "ramp_down", "rest", "segments", "drive_torque_limit",
+                     "drive_power_limit")
 _MODELS: OrderedDict = OrderedDict()  # per worker process: structure key → BearingModel
 _MAX_MODELS = 4  # a 64x16 model holds tens of MB of CasADi functions
 

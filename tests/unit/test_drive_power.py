@@ -13,6 +13,7 @@ import pytest
 from _paths import TESTRIG, rig_doc, tomllib
 
 from jbopt import load_problem, simulate_cycle
+from jbopt.autogrid import on_grid
 from jbopt.problem import ProblemError
 from jbopt.problem_io import problem_from_dict, problem_to_toml
 from jbopt.profile import Segment, available_torque, power_limited_torque
@@ -96,3 +97,24 @@ def test_torque_driven_start_up_never_exceeds_p_over_omega(rig):
     r0 = simulate_cycle(rig, GRID, segments=segs)
     w0 = r0.speed_rpm * math.pi / 30
     assert np.max(r0.drive_torque * w0) > 5 * P
+
+
+def test_a_shared_model_takes_the_power_limit_of_the_case(rig):
+    """jbopt study shares one model between cases that differ only in cycle keys
+    (studies._CYCLE_PARAMETERS, drive_power_limit among them). The cycle must then follow the
+    case's power limit, not that of the problem the model was built from: the same samples as
+    on a model of its own."""
+    from jbopt.model import BearingModel
+    from jbopt.studies import _CYCLE_PARAMETERS
+
+    assert "drive_power_limit" in _CYCLE_PARAMETERS
+    limited = dataclasses.replace(rig, cycle=dataclasses.replace(rig.cycle,
+                                                                 drive_power_limit=500.0))
+    segs = (Segment(0.3, drive_torque=10.0, torque_driven=True),
+            Segment(0.05, phase="stopping"))
+    shared = BearingModel(on_grid(rig, GRID))  # built from the case without a limit
+    own = simulate_cycle(limited, GRID, segments=segs)
+    reused = simulate_cycle(limited, GRID, model=shared, segments=segs)
+    assert np.array_equal(reused.t, own.t)
+    assert np.array_equal(reused.drive_torque, own.drive_torque)
+    assert np.max(reused.drive_torque * reused.speed_rpm * math.pi / 30) <= 500.0 * (1 + 1e-9)
