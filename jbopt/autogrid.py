@@ -200,10 +200,31 @@ def predicted_errors(problem, ring_in_arc: float, edge_row: float) -> tuple[floa
 # ----------------------------------------------------------------------------------------------
 # the automatic grid
 # ----------------------------------------------------------------------------------------------
+_AUTO_GRIDS: dict = {}  # the bearing (every field but name and grid) -> its automatic Grid
+_AUTO_GRIDS_KEPT = 32
+
+
 def auto_grid(problem):
     """The :class:`jbopt.problem.Grid` chosen from the bearing's physics (module docstring):
     graded in θ over the resting contact arc, graded in y towards the edges, the supply
-    features' edges on cell edges. Cheap (no model, 0.1-0.3 s), deterministic."""
+    features' edges on cell edges. Deterministic, and remembered per bearing (it takes
+    0.1-0.3 s, and a study or a convergence ladder asks for it once per case and grid)."""
+    key = tuple(getattr(problem, f.name) for f in dataclasses.fields(problem)
+                if f.name not in ("name", "grid"))
+    try:
+        grid = _AUTO_GRIDS.pop(key)
+    except TypeError:  # a field that cannot be hashed: chosen afresh every time
+        return _choose_grid(problem)
+    except KeyError:
+        grid = _choose_grid(problem)
+    _AUTO_GRIDS[key] = grid  # the newest last; the oldest dropped beyond _AUTO_GRIDS_KEPT
+    while len(_AUTO_GRIDS) > _AUTO_GRIDS_KEPT:
+        del _AUTO_GRIDS[next(iter(_AUTO_GRIDS))]
+    return grid
+
+
+def _choose_grid(problem):
+    """:func:`auto_grid`, computed."""
     from jbopt.elastic_models import ComplianceFile, Ring
     from jbopt.grid import GRID_LIMITS
     from jbopt.problem_grid import Grid, GridRefine, GridRefineAxial

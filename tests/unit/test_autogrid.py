@@ -400,3 +400,17 @@ def test_cli_grid_auto_reads_the_problem_on_its_automatic_grid():
     p = read_problem(str(PROBLEMS / "testrig.toml"), "jbopt simulate", "auto")
     assert p.grid == jbopt.auto_grid(p)
     assert read_problem(str(PROBLEMS / "testrig.toml"), "jbopt", (32, 8)).grid == Grid(32, 8)
+
+
+def test_the_automatic_grid_is_remembered_per_bearing(rig):
+    """auto_grid is asked once per case and grid by studies and ladders: a second call on the
+    same bearing (whatever its name and grid) gives the same Grid without choosing it again,
+    and a changed bearing gets its own."""
+    first = autogrid.auto_grid(rig)
+    renamed = dataclasses.replace(rig, name="other", grid=autogrid.auto_grid(rig))
+    assert autogrid.auto_grid(renamed) is first
+    shaft = dataclasses.replace(rig.shaft, load=4 * rig.shaft.load)
+    heavier = dataclasses.replace(rig, shaft=shaft)
+    assert autogrid.auto_grid(heavier) == autogrid._choose_grid(heavier)
+    assert autogrid.auto_grid(heavier) is not first
+    assert len(autogrid._AUTO_GRIDS) <= autogrid._AUTO_GRIDS_KEPT
