@@ -72,7 +72,8 @@ class PlotWorkers:
         with warnings.catch_warnings():  # Python >= 3.12 warns of fork with threads (BLAS's
             # pool): the workers use no lock of those threads, only matplotlib and NumPy
             warnings.simplefilter("ignore", DeprecationWarning)
-            proc = ctx.Process(target=_first, args=(model, [p[1] for p in pipes]), daemon=True)
+            proc = ctx.Process(target=_first, args=(model, [p[1] for p in pipes],
+                                                    [p[0] for p in pipes]), daemon=True)
             proc.start()
         for mine, theirs in pipes:
             theirs.close()
@@ -209,9 +210,13 @@ class PlotWorkers:
                 proc.join()
 
 
-def _first(model, conns):
+def _first(model, conns, main_ends):
     """The first worker: gets ready while the cycle runs (one process, so that the cycle keeps
-    a core of its own), then forks the others, which start ready, and serves ``conns[0]``."""
+    a core of its own), then forks the others, which start ready, and serves ``conns[0]``.
+    It first closes its copies of the main process's ends: then a main process that dies (even
+    by SIGKILL) closes the pipes, and every worker's next read ends it."""
+    for end in main_ends:
+        end.close()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _warm_up()
     clones = []
@@ -240,29 +245,34 @@ def _first(model, conns):
 
 
 def _serve(model, conn):
-    """A worker: take the result, draw each figure it is given, until told to stop."""
+    """A worker: take the result, draw each figure it is given, until told to stop. It ends
+    quietly when the main process is gone (closed pipe) or stopped it before it was ready."""
     from jbopt.plots.cycle import NEEDS_MODEL, PLOTS
 
-    conn.send(("ready", list(PLOTS), sorted(NEEDS_MODEL)))
-
     result = None
-    while True:
-        try:
+    try:
+        conn.send(("ready", list(PLOTS), sorted(NEEDS_MODEL)))
+        while True:
             message = conn.recv()
-        except (EOFError, OSError, KeyboardInterrupt):  # the main process is gone
-            return
-        if message[0] == "stop":
-            return
-        if message[0] == "result":
-            result = dataclasses.replace(message[1], model=model)
-            continue
-        _, name, path = message
-        try:
-            start = time.process_time()
-            PLOTS[name](result, Path(path))
-            conn.send(("done", time.process_time() - start))
-        except Exception as err:  # noqa: BLE001 - reported; the main process draws it again
-            conn.send(("failed", f"{type(err).__name__}: {err}"))
+            if message[0] == "stop":
+                return
+            if message[0] == "result":
+                result = dataclasses.replace(message[1], model=model)
+                continue
+            conn.send(_draw(PLOTS[message[1]], result, Path(message[2])))
+    except (EOFError, OSError, KeyboardInterrupt):  # the main process is gone (or closed us)
+        return
+
+
+def _draw(plot, result, path):
+    """("done", CPU s) once the figure is saved, or ("failed", why): the main process then
+    draws it itself, where the error is reported."""
+    try:
+        start = time.process_time()
+        plot(result, path)
+        return ("done", time.process_time() - start)
+    except Exception as err:  # noqa: BLE001 - reported; the main process draws it again
+        return ("failed", f"{type(err).__name__}: {err}")
 
 
 def _warm_up():

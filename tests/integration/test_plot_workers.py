@@ -109,3 +109,66 @@ def test_ctrl_c_while_workers_draw_leaves_no_half_written_file(cycle, tmp_path, 
     assert sorted(written) == sorted(p.name for p in tmp_path.iterdir())
     assert {"film_maps.png", "mixed_phase.png"} <= set(written)  # in progress: finished
     assert len(written) < len(names)
+
+
+def test_workers_stopped_before_they_are_ready_end_quietly(cycle, capfd):
+    """A run that fails before its plots (an IDAS or rest-state failure) closes the workers
+    while the first may still be getting ready: it must end without a traceback."""
+    model, _ = cycle
+    workers = PlotWorkers(model, n=2)
+    workers.close()
+    assert workers._process is None
+    assert "Traceback" not in capfd.readouterr().err
+
+
+KILLED_MAIN = """
+import os, sys, time
+from jbopt import load_problem
+from jbopt.autogrid import on_grid
+from jbopt.model import BearingModel
+from jbopt.plots.workers import PlotWorkers
+workers = PlotWorkers(BearingModel(on_grid(load_problem(sys.argv[1]), (16, 4))), n=2)
+workers.names(None)  # both ready: the first has forked the second
+print(workers._process.pid, flush=True)
+time.sleep(60)
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            return "\nState:\tZ" not in f.read()  # a zombie has exited
+    except FileNotFoundError:
+        return False
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as f:
+            return [int(c) for c in f.read().split()]
+    except FileNotFoundError:
+        return []
+
+
+def test_workers_end_when_the_main_process_is_killed(tmp_path):
+    """kill -9 of jbopt simulate (no exit handler runs) must not leave workers behind: each
+    worker holds only its own end of its pipe, so the main process's death closes the pipes and
+    the workers' reads end them."""
+    import os
+    import subprocess
+
+    from _paths import ROOT, TESTRIG
+
+    with subprocess.Popen([sys.executable, "-c", KILLED_MAIN, str(TESTRIG)], cwd=ROOT,
+                          stdout=subprocess.PIPE, text=True) as main:
+        first = int(main.stdout.readline())
+        workers = [first, *_children(first)]
+        assert len(workers) == 2 and all(_alive(p) for p in workers)
+        main.kill()
+    deadline = time.monotonic() + 20.0
+    while any(_alive(p) for p in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    left = [p for p in workers if _alive(p)]
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left, f"workers {left} outlived the main process"
