@@ -51,8 +51,8 @@ class PlotWorkers:
     """Worker processes for the figures of one model's cycle (module docstring).
 
     ``PlotWorkers(model)`` forks them; :meth:`draw` hands out the figures and returns the names
-    of the files written, in the order of ``plots``; :meth:`close` (or the ``with`` block) ends
-    them.
+    of the files written, in the order of the names asked for; :meth:`close` (or the ``with``
+    block) ends them.
     """
 
     def __init__(self, model, n: int | None = None):
