@@ -14,6 +14,7 @@ import warnings
 import casadi as ca
 import numpy as np
 import pytest
+from _film import film_fields_at
 from _paths import PROBLEMS
 
 import jbopt
@@ -123,17 +124,6 @@ def test_graded_rows_geometry(rig):
             getattr(g, name)
 
 
-def _fields(m, s, q, omega):
-    L, g = m.layout, m.grid
-    s_, q_ = ca.MX.sym("s", L.n_film), ca.MX.sym("q", 2)
-    f = m.film_fields(s_, q_, omega, ca.DM.zeros(g.n_cells))
-    names = ["dm_dt", "ring_force", "ring_torque", "ring_supply", "ring_leakage", "force_film",
-             "force_asperity", "friction_torque", "film_mass", "wear_rate_volume",
-             "supply_flow", "leakage_flow"]
-    fun = ca.Function("f", [s_, q_], [f[k] for k in names])
-    return {k: np.asarray(v) for k, v in zip(names, fun(s, q))}
-
-
 def _state(m):
     g = m.grid
     q = np.array([0.7, 0.3])
@@ -148,11 +138,11 @@ def test_uniform_rows_through_the_graded_path_give_the_uniform_results(rig):
     stage reads the row sizes from the grid (24x6: a model build, the operators only)."""
     m = BearingModel(rig, (24, 6))
     s, q = _state(m)
-    ref = _fields(m, s, q, 200.0)
+    ref = film_fields_at(m, s, q, 200.0)
     uniform = FilmGrid.from_problem(rig, (24, 6))
     m.grid = dataclasses.replace(uniform, y_edges=np.asarray(uniform.row_edges))
     assert not m.grid.uniform and not m.grid.uniform_rows
-    got = _fields(m, s, q, 200.0)
+    got = film_fields_at(m, s, q, 200.0)
     for k, v in ref.items():
         assert np.allclose(got[k], v, rtol=1e-11, atol=1e-11 * np.abs(v).max()), k
 
@@ -162,7 +152,7 @@ def test_oil_balance_identity_on_graded_rows(rig):
     m = BearingModel(rig.with_grid(Grid(16, 8, refine_axial=GridRefineAxial(4.0))))
     g = m.grid
     s, q = _state(m)
-    f = _fields(m, s, q, 200.0)
+    f = film_fields_at(m, s, q, 200.0)
     dM = float(g.cell_areas[m.state_cells] @ f["dm_dt"].ravel())
     flows = (f["supply_flow"] - f["leakage_flow"]).item()
     assert dM == pytest.approx(flows, rel=1e-12, abs=1e-12 * abs(flows))

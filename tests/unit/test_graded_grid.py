@@ -10,6 +10,7 @@ from types import SimpleNamespace
 import casadi as ca
 import numpy as np
 import pytest
+from _film import film_fields_at
 
 from jbopt import convergence, friction, reynolds
 from jbopt.elastic import compliance_for
@@ -92,25 +93,14 @@ def _state(m, seed=1):
     return (fill * hT / m.clearance)[m.state_cells], q
 
 
-def _fields(m, s, q, omega):
-    L, g = m.layout, m.grid
-    s_, q_ = ca.MX.sym("s", L.n_film), ca.MX.sym("q", 2)
-    f = m.film_fields(s_, q_, omega, ca.DM.zeros(g.n_cells))
-    names = ["dm_dt", "ring_force", "ring_torque", "ring_supply", "ring_leakage", "force_film",
-             "force_asperity", "friction_torque", "film_mass", "wear_rate_volume",
-             "supply_flow", "leakage_flow"]
-    fun = ca.Function("f", [s_, q_], [f[k] for k in names])
-    return {k: np.asarray(v) for k, v in zip(names, fun(s, q))}
-
-
 def test_uniform_edges_through_the_graded_path_give_the_uniform_results(rig):
     """The graded code (per-cell sizes and areas) on equal rings reproduces the uniform one."""
     m = BearingModel(rig, (24, 6))
     s, q = _state(m)
-    ref = _fields(m, s, q, 200.0)
+    ref = film_fields_at(m, s, q, 200.0)
     m.grid = FilmGrid.from_problem(rig, (24, 6), theta_edges=np.linspace(0, 2 * math.pi, 25))
     assert not m.grid.uniform
-    got = _fields(m, s, q, 200.0)
+    got = film_fields_at(m, s, q, 200.0)
     for k, v in ref.items():
         # centres from the edges differ from (i + ½)Δθ in the last bits only
         assert np.allclose(got[k], v, rtol=1e-11, atol=1e-11 * np.abs(v).max()), k
@@ -121,7 +111,7 @@ def test_oil_balance_identity_on_a_graded_grid(rig):
     m = BearingModel(graded(rig))
     g = m.grid
     s, q = _state(m)
-    f = _fields(m, s, q, 200.0)
+    f = film_fields_at(m, s, q, 200.0)
     dM = float(g.cell_areas[m.state_cells] @ f["dm_dt"].ravel())
     flows = (f["supply_flow"] - f["leakage_flow"]).item()
     assert dM == pytest.approx(flows, rel=1e-12, abs=1e-12 * abs(flows))
