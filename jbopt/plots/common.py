@@ -76,13 +76,18 @@ def fixed_titles():
 
 def save_figure(fig, path, dpi: int | None = None):
     """Save ``fig`` as ``path`` (parent directories created) unless ``path`` is None; returns
-    the figure. PNG at zlib level 1: these flat-coloured figures compress nearly as well as at
-    the default 6, in a third of the encoding time."""
+    the figure. PNG through :func:`jbopt.plots.png.save_png` (matplotlib's pixels, a fixed
+    filter at zlib level 1: a fifth of a cycle plot's CPU less than ``savefig``'s Pillow);
+    other formats through ``savefig``."""
     if path is not None:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        extra = {"pil_kwargs": {"compress_level": 1}} if path.suffix.lower() == ".png" else {}
-        fig.savefig(path, dpi=DPI if dpi is None else dpi, **extra)
+        if path.suffix.lower() == ".png":
+            from jbopt.plots.png import save_png
+
+            save_png(fig, path, DPI if dpi is None else dpi)
+        else:
+            fig.savefig(path, dpi=DPI if dpi is None else dpi)
     return fig
 
 

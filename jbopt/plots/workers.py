@@ -280,7 +280,6 @@ def _warm_up():
     import, the font at each size the figures use, text layout, legends, log and secondary axes,
     twin axes, contours, line collections, patches, colour maps and norms, colour bars, and the
     PNG writer. About 0.5 s, well inside the cycle's integration."""
-    import io
 
     import numpy as np
     from matplotlib.collections import LineCollection
@@ -288,6 +287,7 @@ def _warm_up():
     from matplotlib.patches import Circle, FancyArrowPatch
 
     from jbopt.plots.common import DPI, colorbar_beside, new_figure
+    from jbopt.plots.png import encode_png, render
 
     fig, axes = new_figure(2, 2, size=(6.0, 4.0), margins=(0.6, 0.6, 0.5, 0.4, 0.7, 0.5))
     x = np.linspace(0.1, 1.0, 50)
@@ -319,4 +319,4 @@ def _warm_up():
     for cmap in ("magma_r", "inferno", "Blues", "plasma"):
         ax.pcolormesh(x, x, field[:-1, :-1], cmap=cmap, norm=Normalize(0, 1))
     fig.suptitle("large")
-    fig.savefig(io.BytesIO(), format="png", dpi=DPI, pil_kwargs={"compress_level": 1})
+    encode_png(render(fig, DPI))
