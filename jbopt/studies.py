@@ -327,7 +327,8 @@ class StudyPlan:
     def fingerprint(self) -> dict:
         """What a results directory must match to be resumed: the problem, grid and keys."""
         return {"problem": hashlib.sha1(_canonical(self.problem_doc).encode()).hexdigest(),
-                "grid": list(self.grid) if self.grid else None, "keys": list(self.keys)}
+                "grid": (self.grid if isinstance(self.grid, str) else list(self.grid))
+                if self.grid else None, "keys": list(self.keys)}
 
     @property
     def columns(self) -> list[str]:

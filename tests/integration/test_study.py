@@ -123,6 +123,14 @@ def test_a_coarse_grid_is_said_once_before_any_case(tmp_path, monkeypatch, capsy
     assert StudyPlan.from_file(path, grid="auto").grid_warning() is None
 
 
+def test_fingerprint_names_the_grid(tmp_path):
+    """A results directory records the grid it was run on: NCxNA as [NC, NA], the automatic
+    grid as "auto" (not the letters of the word)."""
+    path = _study(tmp_path, '[vary]\n"shaft.load" = ["1 kN"]\n')
+    assert StudyPlan.from_file(path, grid="auto").fingerprint["grid"] == "auto"
+    assert StudyPlan.from_file(path, grid=(24, 6)).fingerprint["grid"] == [24, 6]
+
+
 def test_both_vary_and_cases_is_refused(tmp_path):
     path = _study(tmp_path, '[vary]\n"shaft.load" = ["1 kN"]\n[[cases]]\n"shaft.load" = "2 kN"\n')
     with pytest.raises(StudyError, match="exactly one of"):
