@@ -3,6 +3,7 @@
 One 16x4 cycle of the test rig serves the module: the figures only need a result with its model,
 not a converged one.
 """
+import multiprocessing.connection
 import signal
 import sys
 import time
@@ -81,7 +82,7 @@ def test_a_figure_that_fails_in_a_worker_fails_here_too(cycle, tmp_path, monkeyp
 
 
 def test_ctrl_c_while_workers_draw_leaves_no_half_written_file(cycle, tmp_path, monkeypatch):
-    """Ctrl-C (SIGINT to this process; the workers ignore it) 0.3 s into the drawing: the
+    """Ctrl-C (SIGINT to this process; the workers ignore it) once the drawing has begun: the
     figures in progress are finished, none is started after, and :attr:`written` names exactly
     the files there are."""
     model, result = cycle
@@ -95,17 +96,23 @@ def test_ctrl_c_while_workers_draw_leaves_no_half_written_file(cycle, tmp_path, 
 
     for name in ("film_maps", "mixed_phase"):  # the two handed out first
         monkeypatch.setitem(plots.PLOTS, name, slower(plots.PLOTS[name]))
+    # The SIGINT comes when the main process first waits for its workers, both figures handed
+    # out (not on a timer: on a loaded machine a timer may fire before or after that moment)
+    real_wait, calls = multiprocessing.connection.wait, []
+
+    def wait_interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            signal.raise_signal(signal.SIGINT)
+        return real_wait(*args, **kwargs)
+
+    monkeypatch.setattr(multiprocessing.connection, "wait", wait_interrupted)
     with PlotWorkers(model, n=2) as workers:
         names = workers.names(result)
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
-        previous = signal.signal(signal.SIGALRM, lambda *a: signal.raise_signal(signal.SIGINT))
-        try:
-            with pytest.raises(KeyboardInterrupt):
-                workers.draw(result, tmp_path, names)
-        finally:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, previous)
+        with pytest.raises(KeyboardInterrupt):
+            workers.draw(result, tmp_path, names)
         written = list(workers.written)
+    assert len(calls) > 1  # the interrupted hand-out, then the wait for the figures in progress
     assert sorted(written) == sorted(p.name for p in tmp_path.iterdir())
     assert {"film_maps.png", "mixed_phase.png"} <= set(written)  # in progress: finished
     assert len(written) < len(names)
