@@ -357,10 +357,13 @@ class StudyPlan:
                 f"{case.index + 1} ({case.describe()})]")
 
     def __str__(self) -> str:
-        g = f"{self.grid[0]}x{self.grid[1]}" if self.grid else "the problem's"
+        if self.grid == "auto":
+            g = "each case's automatic grid"
+        else:
+            g = f"{self.grid[0]}x{self.grid[1]} grid" if self.grid else "the problem's grid"
         n = len(self.cases)
         return (f"study '{self.name}' ({self.path}): {n} case{'s' if n != 1 else ''} of "
-                f"{self.problem_path} on {g} grid, varying {', '.join(self.keys)}")
+                f"{self.problem_path} on {g}, varying {', '.join(self.keys)}")
 
 
 def _check_key(path, where, key):

@@ -123,11 +123,14 @@ def test_a_coarse_grid_is_said_once_before_any_case(tmp_path, monkeypatch, capsy
     assert StudyPlan.from_file(path, grid="auto").grid_warning() is None
 
 
-def test_fingerprint_names_the_grid(tmp_path):
+def test_fingerprint_and_description_name_the_grid(tmp_path):
     """A results directory records the grid it was run on: NCxNA as [NC, NA], the automatic
-    grid as "auto" (not the letters of the word)."""
+    grid as "auto" (it held the word's letters); the plan's one-line description says "each
+    case's automatic grid" (it said "axu grid")."""
     path = _study(tmp_path, '[vary]\n"shaft.load" = ["1 kN"]\n')
     assert StudyPlan.from_file(path, grid="auto").fingerprint["grid"] == "auto"
+    assert "on each case's automatic grid" in str(StudyPlan.from_file(path, grid="auto"))
+    assert "on 24x6 grid" in str(StudyPlan.from_file(path, grid=(24, 6)))
     assert StudyPlan.from_file(path, grid=(24, 6)).fingerprint["grid"] == [24, 6]
 
 
