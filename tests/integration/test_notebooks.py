@@ -357,7 +357,7 @@ def test_wear_per_start_notebook(executed_wear_per_start):
     r = v["ramp_ratio"]
     # heavy load, thin oil: lift-off is nearly quasi-static (the lift-off speed hardly grows with
     # the acceleration), so the sliding distance w_L^2/2a and the wear fall with a fast ramp
-    # (0.28 on 64 x 16, 0.09 on 16 x 4)
+    # (0.40 on the automatic grids, 0.28 on 64 x 16, 0.09 on 16 x 4)
     assert r["8 kN, 3 mPa*s"] < 0.5
     # light load, thick oil: lift-off after a fixed rotation, w_L^2/2a ~ const, so the fast ramp
     # gains nothing (1.14 on 64 x 16, 1.12 on 16 x 4); 0.9 still tells it from the heavy regime
