@@ -3,10 +3,10 @@
 Why not Pillow, which matplotlib's ``savefig`` uses: Pillow picks a PNG filter per row by trying
 all five on every row, whatever the compression level. On the cycle plots (about 1500x1500
 pixels, mostly flat colour) that took 45-100 ms a figure, a fifth of the figure's CPU, where this
-writer takes 15 ms (measured: docs/speed.md). The "Up" filter (each row minus the one above)
-suits plots, whose rows repeat, and the opaque figures are written as RGB, a quarter fewer bytes
-to compress. The files are a little larger (about 150 kB against 165 kB at Pillow's level 1
-RGBA for film_maps.png). The pixels are matplotlib's own: tests compare them with ``savefig``'s.
+writer takes about 15 ms (measured: docs/speed.md). The "Up" filter (each row minus the one
+above) suits plots, whose rows repeat. The files are about as large as Pillow's at level 1
+(171 kB against 165 kB for film_maps.png). The pixels are matplotlib's own: tests compare them
+with ``savefig``'s.
 
 The format: PNG specification (ISO/IEC 15948, W3C 2003), chunks IHDR, pHYs, tEXt, IDAT, IEND.
 """
@@ -28,31 +28,29 @@ def _chunk(kind: bytes, data: bytes) -> bytes:
 
 
 def encode_png(rgba: np.ndarray, dpi: float | None = None, text: dict | None = None) -> bytes:
-    """The PNG file of an (height, width, 4) uint8 RGBA image, as RGB if fully opaque.
+    """The PNG file (8-bit RGBA) of an (height, width, 4) uint8 RGBA image.
 
-    ``dpi`` goes into a pHYs chunk (pixels per metre), ``text`` into tEXt chunks (Latin-1)."""
+    ``dpi`` goes into a pHYs chunk (pixels per metre), ``text`` into tEXt chunks (Latin-1).
+    RGBA even where the image is opaque: dropping the alpha channel is a strided copy that
+    costs more (10 ms on film_maps.png) than compressing it (its filtered bytes are all 0)."""
     rgba = np.asarray(rgba)
     if rgba.dtype != np.uint8 or rgba.ndim != 3 or rgba.shape[2] != 4:
         raise ValueError(f"encode_png: expected a (height, width, 4) uint8 image, got "
                          f"{rgba.dtype} {rgba.shape}")
+    rgba = np.ascontiguousarray(rgba)
     height, width = rgba.shape[:2]
-    opaque = bool((rgba[:, :, 3] == 255).all())
-    pixels = rgba[:, :, :3] if opaque else rgba
-    channels = pixels.shape[2]
-    rows = np.empty((height, width * channels + 1), np.uint8)
+    rows = np.empty((height, width * 4 + 1), np.uint8)
     rows[:, 0] = UP_FILTER
-    body = rows[:, 1:].reshape(height, width, channels)
-    body[0] = pixels[0]
-    np.subtract(pixels[1:], pixels[:-1], out=body[1:])  # uint8 arithmetic wraps: mod 256
-    colour_type = 2 if opaque else 6  # truecolour, truecolour with alpha
-    out = [SIGNATURE,
-           _chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, colour_type, 0, 0, 0))]
+    body = rows[:, 1:].reshape(height, width, 4)
+    body[0] = rgba[0]
+    np.subtract(rgba[1:], rgba[:-1], out=body[1:])  # uint8 arithmetic wraps: mod 256
+    out = [SIGNATURE, _chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0))]
     if dpi is not None:
         per_metre = int(round(dpi / 0.0254))
         out.append(_chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1)))
     for key, value in (text or {}).items():
         out.append(_chunk(b"tEXt", key.encode("latin-1") + b"\0" + value.encode("latin-1")))
-    out.append(_chunk(b"IDAT", zlib.compress(rows.tobytes(), 1)))
+    out.append(_chunk(b"IDAT", zlib.compress(rows, 1)))
     out.append(_chunk(b"IEND", b""))
     return b"".join(out)
 

@@ -28,13 +28,12 @@ def test_random_rgba_round_trips(shape):
     assert np.array_equal(np.asarray(im), rgba)
 
 
-def test_opaque_image_is_written_as_rgb():
+def test_opaque_image_keeps_its_pixels_and_tags():
     rng = np.random.default_rng(1)
     rgba = rng.integers(0, 256, size=(20, 30, 4), dtype=np.uint8)
     rgba[:, :, 3] = 255
     im = _decode(encode_png(rgba, dpi=120, text={"Software": "test"}))
-    assert im.mode == "RGB"
-    assert np.array_equal(np.asarray(im), rgba[:, :, :3])
+    assert np.array_equal(np.asarray(im.convert("RGBA")), rgba)
     assert im.info["Software"] == "test"
     # pHYs holds whole pixels per metre: 4724 /m = 119.99 dpi, as matplotlib's own files say
     assert im.info["dpi"] == pytest.approx((120, 120), abs=0.02)
@@ -70,13 +69,13 @@ def test_save_figure_pixels_equal_savefig(tmp_path):
     ax.set_title("title")
     path = tmp_path / "sub" / "f.png"  # the folder is made
     save_figure(fig, path)
-    ours = _decode(path.read_bytes())
+    ours = _decode(path.read_bytes()).convert("RGBA")
     theirs = io.BytesIO()
     fig.savefig(theirs, format="png", dpi=DPI)
-    theirs = _decode(theirs.getvalue()).convert("RGB")
+    theirs = _decode(theirs.getvalue()).convert("RGBA")
     assert ours.size == theirs.size
     assert np.array_equal(np.asarray(ours), np.asarray(theirs))
-    assert ours.info["Software"].startswith("Matplotlib version")
+    assert _decode(path.read_bytes()).info["Software"].startswith("Matplotlib version")
 
 
 def test_save_figure_keeps_savefig_for_other_formats(tmp_path):
