@@ -77,8 +77,8 @@ def fixed_titles():
 def save_figure(fig, path, dpi: int | None = None):
     """Save ``fig`` as ``path`` (parent directories created) unless ``path`` is None; returns
     the figure. PNG through :func:`jbopt.plots.png.save_png` (matplotlib's pixels, a fixed
-    filter at zlib level 1: a fifth of a cycle plot's CPU less than ``savefig``'s Pillow);
-    other formats through ``savefig``."""
+    filter at zlib level 1: the nine cycle plots encoded in a third of Pillow's time, which
+    ``savefig`` uses); other formats through ``savefig``."""
     if path is not None:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,9 +1,9 @@
 """A PNG writer for rendered figures: the Agg canvas's pixels, one fixed filter, zlib level 1.
 
 Why not Pillow, which matplotlib's ``savefig`` uses: Pillow picks a PNG filter per row by trying
-all five on every row, whatever the compression level. On the cycle plots (about 1500x1500
-pixels, mostly flat colour) that took 45-100 ms a figure, a fifth of the figure's CPU, where this
-writer takes about 15 ms (measured: docs/speed.md). The "Up" filter (each row minus the one
+all five on every row, whatever the compression level. On the cycle plots (up to 1560x1524
+pixels, mostly flat colour) that took up to 49 ms a figure, 230 ms for the nine, where this
+writer takes 14 ms and 71 ms (measured: docs/speed.md). The "Up" filter (each row minus the one
 above) suits plots, whose rows repeat. The files are about as large as Pillow's at level 1
 (171 kB against 165 kB for film_maps.png). The pixels are matplotlib's own: tests compare them
 with ``savefig``'s.
