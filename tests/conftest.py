@@ -7,6 +7,7 @@ problems below are shared safely; ``rig_model(grid)`` caches one BearingModel pe
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
 from pathlib import Path
 
@@ -19,6 +20,13 @@ from _paths import PROBLEMS, ROOT, TESTRIG, TESTRIG_ELASTIC
 # what an earlier run left there
 os.environ.setdefault("JBOPT_CACHE_DIR",
                       str(Path(tempfile.gettempdir()) / f"jbopt-test-cache-{os.getpid()}"))
+
+# the Ctrl-C tests (test_interrupt.py, test_plot_workers.py) need SIGINT delivered: a suite
+# started in the background by a non-interactive shell (`nohup pytest &`, some CI runners)
+# inherits SIGINT ignored, and so would every command it starts (an ignored signal stays ignored
+# across exec; a handled one is reset to the default)
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 TIERS = ("unit", "integration", "validation", "regression")
 TESTS = Path(__file__).resolve().parent
