@@ -83,7 +83,8 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
 
     ``grid=(circumferential, axial)`` overrides the problem's grid; ``segments`` overrides the
     problem's cycle (default :func:`problem_segments`: its [[cycle.segments]], else the
-    trapezoid); ``wear_depth`` is the shell wear field (flat, m) of a worn shell. ``progress``:
+    trapezoid); ``wear_depth`` is the shell wear field (flat, m) of a worn shell (default: the
+    model's ``shell_wear``, the new shell unless the model was built worn). ``progress``:
     True (a text bar), a callback of :class:`jbopt.progress.ProgressEvent` or False.
     Returns a :class:`jbopt.results.CycleResult`; on a solver failure raises :class:`CycleError`
     whose ``partial`` holds everything computed up to then.
@@ -95,7 +96,7 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     if not segments:
         raise ValueError("segments: at least one segment is needed")
     L = model.layout
-    wear = np.zeros(model.grid.n_cells) if wear_depth is None else np.asarray(wear_depth, float)
+    wear = model.shell_wear if wear_depth is None else np.asarray(wear_depth, float)
     if wear.shape != (model.grid.n_cells,):
         raise ValueError(f"wear_depth: shape {wear.shape}, expected ({model.grid.n_cells},)")
     for taus in {taus for seg in segments for (_, _, taus) in cycle_pieces(seg)}:

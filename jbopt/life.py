@@ -19,8 +19,8 @@ problem's own. The ramps (reused from :mod:`jbopt.optimise`, none written here):
 * ``schedule``: the ramp re-optimised at the wear states where the deepest wear first reaches
   the ``schedule`` fractions of the limit (default 0, 1/3, 2/3): stage s grows the scar with the
   optimum found on the shell at its start, until the next fraction (the last stage until the
-  limit). The optimiser has no worn-shell argument: it is given a model whose parameters carry
-  the worn shell (:func:`worn_model`).
+  limit). Each optimum is found on the shell at its stage's start
+  (``optimise_ramp(..., wear_depth=...)``).
 
 Cases run in parallel on the Dask machinery of ``jbopt study`` (:mod:`jbopt.studies`: its local
 cluster and its append-only, fsync'ed :class:`~jbopt.studies.ResultStore`). ``out`` holds
@@ -78,30 +78,12 @@ RPM = math.pi / 30
 # the ramps
 # ----------------------------------------------------------------------------------------------
 def worn_model(problem, wear_depth):
-    """A BearingModel of ``problem`` whose shell is the worn one ``wear_depth`` (flat or
-    (Nc, Na), m) wherever a caller asks for the new shell (no or an all-zero wear field): its
-    ``parameters``, ``nominal_gap`` and ``expected_gap``. What jbopt.optimise_ramp (which has no
-    wear argument) needs to optimise a ramp on a worn shell; its verification by simulate_cycle
-    then runs on the same worn shell."""
+    """A BearingModel of ``problem`` (its own grid) on the worn shell ``wear_depth`` (flat or
+    (Nc, Na), m): ``BearingModel(problem, shell_wear=wear_depth)``, the shell every caller that
+    gives no wear field gets (the rest state, the cycle, the optimiser's chain)."""
     from jbopt.model import BearingModel
 
-    model = BearingModel(problem)
-    worn = np.asarray(wear_depth, float).ravel()
-    if worn.shape != (model.grid.n_cells,):
-        raise ValueError(f"wear_depth: shape {np.shape(wear_depth)}, expected "
-                         f"({model.grid.n_cells},) or its (Nc, Na)")
-
-    def _worn(w):  # symbolic (CasADi) wear, as in the model's own functions, passes through
-        if w is None or (isinstance(w, (np.ndarray, list, tuple, float, int)) and not np.any(w)):
-            return worn
-        return w
-
-    base_p, base_n, base_e = model.parameters, model.nominal_gap, model.expected_gap
-    model.parameters = lambda *a, wear_depth=None, **k: base_p(*a, wear_depth=_worn(wear_depth),
-                                                             **k)
-    model.nominal_gap = lambda q, wear, *a, **k: base_n(q, _worn(wear), *a, **k)
-    model.expected_gap = lambda q, wear: base_e(q, _worn(wear))
-    return model
+    return BearingModel(problem, shell_wear=wear_depth)
 
 
 def _optimum_segments(problem, settings, wear_depth=None):
@@ -109,8 +91,7 @@ def _optimum_segments(problem, settings, wear_depth=None):
     the worn one ``wear_depth``."""
     from jbopt.optimise import optimise_ramp
 
-    model = None if wear_depth is None else worn_model(problem, wear_depth)
-    opt = optimise_ramp(problem, segments=settings["segments"], model=model,
+    opt = optimise_ramp(problem, segments=settings["segments"], wear_depth=wear_depth,
                         torque_limit=settings["torque_limit"], progress=False, fastest=False,
                         resimulate=False, ipopt_options=dict(settings["ipopt_options"] or {}))
     return tuple(opt.segments)

@@ -76,7 +76,7 @@ class BearingModel:
     """The discretised bearing: DAE dict, state layout, output functions (built once)."""
 
     def __init__(self, problem, grid: tuple[int, int] | None = None,
-                 sum_groups=None, law_table=True, compliance="problem"):
+                 sum_groups=None, law_table=True, compliance="problem", shell_wear=None):
         # partial sums of the global integrals over groups of rings. Few groups make wide
         # Jacobian rows (more colours, slower Jacobians); many groups make more algebraic rows
         # whose LU fill (IDAS orders [x; z], csparse keeps that order) runs to the end of the
@@ -88,6 +88,9 @@ class BearingModel:
         self.sum_groups = int(max(1, round(nc / 4)) if sum_groups is None else sum_groups)
         g = self.grid
         self.state_cells = g.state_order  # flat cell index of each film state, in state order
+        # the shell's wear depth per cell [m] wherever a caller gives none: the new shell (0), or
+        # a worn one, e.g. to optimise the ramp of a worn bearing (optimise_ramp(wear_depth=...))
+        self.shell_wear = _shell_wear(shell_wear, g)
         # elastic deformation u = local ⊙ P + modes @ (weightsᵀ @ P), P = film + asperity pressure
         # (jbopt.elastic; None: rigid surfaces, the DAE is then exactly the rigid one)
         if isinstance(compliance, str) and compliance == "problem":
@@ -446,7 +449,8 @@ class BearingModel:
         g = self.grid
         return BearingModel(dataclasses.replace(prob, lubricant=lub),
                             (g.circumferential, g.axial), sum_groups=self.sum_groups,
-                            law_table=self.law_table is not None, compliance=None)
+                            law_table=self.law_table is not None, compliance=None,
+                            shell_wear=self.shell_wear)
 
     # ------------------------------------------------------------------------------------------
     def parameters(self, duration=1.0, accel_start=0.0, accel_end=None, drive_torque=0.0,
@@ -472,8 +476,8 @@ class BearingModel:
         for name, v in {**vals, **phys}.items():
             pv[L.p_index(name)] = v
         pv[L.supply_pressure] = supply
-        if wear_depth is not None:
-            pv[L.wear_depth] = np.asarray(wear_depth, float).ravel()
+        pv[L.wear_depth] = self.shell_wear if wear_depth is None else \
+            np.asarray(wear_depth, float).ravel()
         return pv
 
     def __str__(self) -> str:
@@ -491,3 +495,21 @@ class BearingModel:
             + (", local compliance solved per cell" if np.any(self.compliance.local) else "")))
 
     __repr__ = __str__
+
+
+def _shell_wear(wear, grid) -> np.ndarray:
+    """The shell wear field (flat, one depth [m] per cell; zeros for None), checked."""
+    if wear is None:
+        return np.zeros(grid.n_cells)
+    w = np.asarray(wear, float)
+    if w.size != grid.n_cells or w.ndim not in (1, 2) or (
+            w.ndim == 2 and w.shape != (grid.circumferential, grid.axial)):
+        raise ValueError(f"shell_wear: shape {w.shape}, expected ({grid.n_cells},) or "
+                         f"({grid.circumferential}, {grid.axial}) for the "
+                         f"{grid.circumferential}x{grid.axial} grid")
+    # integrated wear is >= 0 up to round-off (grow_wear's fields hold -1e-31 m): a depth below
+    # -1 pm is a sign error, not round-off
+    if not np.all(np.isfinite(w)) or np.any(w < -1e-12):
+        raise ValueError(f"shell_wear: depths must be finite and >= 0 m (min {np.min(w):.3g}, "
+                         f"{int(np.sum(~np.isfinite(w)))} not finite)")
+    return w.ravel().copy()

@@ -234,7 +234,7 @@ class Simulator:
         m = self.model
         if drive_power_limit is _MODEL_PROBLEM:
             drive_power_limit = m.problem.cycle.drive_power_limit
-        wear = np.zeros(m.grid.n_cells) if wear_depth is None else np.asarray(wear_depth, float)
+        wear = m.shell_wear if wear_depth is None else np.asarray(wear_depth, float)
         tr = Trajectory([t0], [np.asarray(x).ravel()], [np.asarray(z).ravel()],
                         [np.zeros(m.layout.n_q)], [m.parameters(wear_depth=wear)],
                         [segments[0].phase], [0.0])

@@ -81,8 +81,7 @@ def rest_equilibrium(model, wear_depth=None, load=None):
             "surfaces.shell.rms_roughness = surfaces.shaft.rms_roughness = 0: smooth surfaces "
             "carry no load at rest (no asperity contact); a start-stop cycle needs rough surfaces")
     L, g = model.layout, model.grid
-    n = g.n_cells
-    wear = np.zeros(n) if wear_depth is None else np.asarray(wear_depth, float).ravel()
+    wear = model.shell_wear if wear_depth is None else np.asarray(wear_depth, float).ravel()
     pv = model.parameters(wear_depth=wear, load=load)
     P = model.load_ref / (2 * model.radius * g.width)  # specific load: the pressure unit of u
     F = Simulator.of(model).rest_function
@@ -329,7 +328,7 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None, method="a
     w = omega / model.speed_ref
     nz = model.layout.n_z
     c = model.clearance
-    wear = np.zeros(g.n_cells) if wear_depth is None else np.asarray(wear_depth, float).ravel()
+    wear = model.shell_wear if wear_depth is None else np.asarray(wear_depth, float).ravel()
 
     def film_guess(eps, psi):
         """Half-Sommerfeld short-bearing pressure in the wedge, and in the divergent zone the

@@ -626,8 +626,9 @@ class WearRun:
         state and saved before it is integrated, so the state on disk names the next block."""
         if not len(self.arrays["cycles"]):
             grid = self.meta["grid"]
-            if self.start is None:
-                self.integrate(np.zeros(grid), 0)
+            if self.start is None:  # the model's shell: new, or worn if it was built so
+                worn = None if self.model is None else self.model.shell_wear
+                self.integrate(np.zeros(grid) if worn is None else worn.reshape(grid), 0)
             else:  # a worn shell to start from (e.g. a stage of jbopt.life's schedule)
                 self.integrate(np.asarray(self.start[1], float).reshape(grid), int(self.start[0]))
         a = self.arrays

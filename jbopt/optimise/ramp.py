@@ -25,7 +25,8 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
                   initial=None, model: BearingModel | None = None, resimulate: bool = True,
                   fastest: bool = True, friction_energy_weight: float = 0.0,
                   free_durations: bool = False,
-                  sensitivity_corrector: str = "auto", verbose: bool = False) -> RampOptimum:
+                  sensitivity_corrector: str = "auto", verbose: bool = False,
+                  wear_depth=None) -> RampOptimum:
     """The ramp of least wear under the drive's limits: ``segments`` pieces of constant drive
     torque T_k per optimised ramp, of equal duration or, with ``free_durations``, of durations
     d_k that are decision variables too (Σ d_k = ramp time; twice the sensitivity directions).
@@ -57,6 +58,10 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
     the optimiser, one line says where (phase, time, speed) and what to change, instead of
     CasADi's dump of the integrator's inputs.
 
+    ``wear_depth``: the worn shell to optimise on, one depth [m] per cell of ``grid``, flat or
+    (Nc, Na) (e.g. ``WearResult.wear_depth[-1]``); default the new shell (or ``model``'s own
+    ``shell_wear``: give one or the other). The optimum's verification runs on the same shell.
+
     Infeasible requests raise ValueError before Ipopt (see :func:`check_feasible`).
     """
     wall0 = time.perf_counter()
@@ -69,7 +74,10 @@ def optimise_ramp(problem, segments: int = 8, grid=None, *, ramp_time=None, torq
     if initial is not None:  # shape and value checks before any work
         K = int(segments)
         initial_guess(initial, plan(problem, phase, K, ramps.get(phase)), T_max, K)
-    model = model if model is not None else BearingModel(problem, grid)
+    if model is not None and wear_depth is not None:
+        raise ValueError("wear_depth: give the worn shell either as wear_depth or as the "
+                         "model's shell_wear (BearingModel(..., shell_wear=...)), not both")
+    model = model if model is not None else BearingModel(problem, grid, shell_wear=wear_depth)
     say = (lambda *m: print(*m, flush=True)) if progress else (lambda *m: None)
     t_build = time.perf_counter()
     nlp = RampNLP(Simulator.of(model), request, progress=progress, verbose=verbose)

@@ -404,12 +404,20 @@ def test_ramp_time_below_the_fastest_ramp_is_refused(rig, model):
     (dict(ramp_time=-0.1), r"ramp_time = -0\.1 s"),
     (dict(sensitivity_corrector="fastest"),
      r"sensitivity_corrector = 'fastest': must be one of auto, exact"),
+    (dict(wear_depth=np.zeros(7)), r"shell_wear: shape \(7,\), expected \(48,\)"),
 ])
 def test_bad_arguments_name_the_field(rig, kw, field):
     args = dict(segments=2, grid=GRID, progress=False)
     args.update(kw)
     with pytest.raises(ValueError, match=field):
         optimise_ramp(rig, **args)
+
+
+def test_a_worn_shell_is_given_once(rig, model):
+    """The worn shell comes as wear_depth or with the model (its shell_wear), not both: refused
+    before any integration."""
+    with pytest.raises(ValueError, match="wear_depth: give the worn shell either as wear_depth"):
+        optimise_ramp(rig, segments=2, model=model, wear_depth=np.zeros(48), progress=False)
 
 
 @pytest.mark.parametrize("kw, field", [

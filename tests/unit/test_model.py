@@ -169,3 +169,39 @@ def test_ring_total_reads_the_friction_torque(rig):
         float(out["friction_torque"]), rel=1e-12)
     assert z[L.ring_total("torque")] * m.load_ref * m.radius == pytest.approx(
         float(out["friction_torque"]), rel=1e-12)
+
+
+def test_shell_wear_is_the_default_wear_of_every_caller(rig):
+    """BearingModel(shell_wear=...): the worn shell a caller gets when it gives no wear field
+    (parameters, the rest state; the cycle and the optimiser's chain read the same parameters),
+    and the new shell (0) by default. The rest state on a worn model equals the rest state of
+    the plain model given that field, bit for bit: the same numbers go into the same solve."""
+    from jbopt.steady import rest_equilibrium
+
+    grid = (12, 4)
+    new = BearingModel(rig, grid)
+    depth = np.zeros((12, 4))
+    depth[5:7, :] = 0.2e-6  # a 0.2 µm scar across the load line
+    worn = BearingModel(rig, grid, shell_wear=depth)
+    L = new.layout
+    assert not np.any(new.parameters()[L.wear_depth])
+    np.testing.assert_array_equal(worn.parameters()[L.wear_depth], depth.ravel())
+    np.testing.assert_array_equal(worn.parameters(wear_depth=np.zeros(48))[L.wear_depth], 0.0)
+    np.testing.assert_array_equal(worn.newtonian_variant().shell_wear, depth.ravel())
+    BearingModel(rig, grid, shell_wear=np.full(48, -1.25e-31))  # grow_wear's round-off: accepted
+    x_worn, z_worn = rest_equilibrium(worn)
+    x_given, z_given = rest_equilibrium(new, wear_depth=depth.ravel())
+    np.testing.assert_array_equal(np.asarray(x_worn), np.asarray(x_given))
+    x_new, _ = rest_equilibrium(new)
+    assert not np.array_equal(np.asarray(x_worn), np.asarray(x_new))  # the scar moves the shaft
+
+
+@pytest.mark.parametrize("wear, match", [
+    (np.zeros(47), r"shell_wear: shape \(47,\), expected \(48,\) or \(12, 4\)"),
+    (np.zeros((4, 12)), r"shape \(4, 12\)"),
+    (np.full(48, -1e-9), r"finite and >= 0 m \(min -1e-09"),  # round-off is ~1e-31 m
+    (np.r_[np.nan, np.zeros(47)], r"1 not finite"),
+])
+def test_bad_shell_wear_is_refused_naming_the_field(rig, wear, match):
+    with pytest.raises(ValueError, match=match):
+        BearingModel(rig, (12, 4), shell_wear=wear)
