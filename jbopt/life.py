@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["RAMPS", "LIFE_FILE", "LIFE_PLOT", "LIFE_UNITS", "LifeResult", "life", "run_ramp",
-           "worn_model", "ramp_segments"]
+           "ramp_segments"]
 
 RAMPS = ("linear", "fastest", "slow", "optimal", "schedule")
 LIFE_FILE, LIFE_PLOT, FINGERPRINT_FILE = "life.csv", "life.png", "life.json"
@@ -77,15 +77,6 @@ RPM = math.pi / 30
 # ----------------------------------------------------------------------------------------------
 # the ramps
 # ----------------------------------------------------------------------------------------------
-def worn_model(problem, wear_depth):
-    """A BearingModel of ``problem`` (its own grid) on the worn shell ``wear_depth`` (flat or
-    (Nc, Na), m): ``BearingModel(problem, shell_wear=wear_depth)``, the shell every caller that
-    gives no wear field gets (the rest state, the cycle, the optimiser's chain)."""
-    from jbopt.model import BearingModel
-
-    return BearingModel(problem, shell_wear=wear_depth)
-
-
 def _optimum_segments(problem, settings, wear_depth=None):
     """The whole cycle of the least-wear start-up (jbopt.optimise_ramp) on the new shell or on
     the worn one ``wear_depth``."""

@@ -627,8 +627,8 @@ class WearRun:
         if not len(self.arrays["cycles"]):
             grid = self.meta["grid"]
             if self.start is None:  # the model's shell: new, or worn if it was built so
-                worn = None if self.model is None else self.model.shell_wear
-                self.integrate(np.zeros(grid) if worn is None else worn.reshape(grid), 0)
+                self.integrate(np.zeros(grid) if self.model is None
+                               else self.model.shell_wear.reshape(grid), 0)
             else:  # a worn shell to start from (e.g. a stage of jbopt.life's schedule)
                 self.integrate(np.asarray(self.start[1], float).reshape(grid), int(self.start[0]))
         a = self.arrays

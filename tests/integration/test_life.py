@@ -22,7 +22,7 @@ from _paths import ROOT, TESTRIG
 
 import jbopt
 from jbopt import wear as ws
-from jbopt.life import LIFE_FILE, LIFE_PLOT, _settings, run_ramp, worn_model
+from jbopt.life import LIFE_FILE, LIFE_PLOT, _settings, run_ramp
 from jbopt.model import BearingModel
 
 GRID = (16, 4)
@@ -124,14 +124,14 @@ def test_halving_the_block_size_changes_the_life_by_under_one_percent(rig, model
     assert fine.cycles_to_limit == pytest.approx(to_limit.cycles_to_limit, rel=0.01)
 
 
-def test_worn_model_is_the_worn_shell_for_callers_that_ask_for_the_new_one(rig, model,
-                                                                             to_limit):
+def test_a_worn_model_is_the_worn_shell_for_callers_that_ask_for_the_new_one(rig, model,
+                                                                               to_limit):
     """The model the schedule optimises on: a cycle on it without a wear field is the cycle on
     the worn shell (2 integrations)."""
     from jbopt.cycle import simulate_cycle
 
     depth = to_limit.wear_depth[-1]
-    worn = worn_model(rig, depth)
+    worn = BearingModel(rig, shell_wear=depth)  # what the schedule optimises on
     a = simulate_cycle(rig, model=worn)
     b = simulate_cycle(rig, model=model, wear_depth=depth.ravel())
     assert a.summary["wear_volume"] == pytest.approx(b.summary["wear_volume"], rel=1e-12)
