@@ -12,25 +12,30 @@ rotation (docs/conventions.md). The choice (docs/convergence.md, "The automatic 
   e_θ = C_θ·(Δθ_f/arc)^p circumferentially (Δθ_f the largest ring across the resting contact
   arc ``arc``, jbopt.convergence.resting_contact_arc; p the order of ``[solver]
   couette_scheme``: 1 for "upwind", whose upwinded Couette flux is first order, 1.5 for
-  "limited", never above the upwind value) and e_y = C_y·(Δy_e/L_y)^q·S^(−b) axially (Δy_e
-  the edge row: the axial pressure gradient is steepest at the edges, where the film pressure
-  falls to ambient; q = 1.6 measured; L_y = min(B, R·arc) the length over which it falls: the
-  whole width of a short bearing, about the load zone's circumferential extent near the edges
-  of a long one, so L/D enters), with S the Sommerfeld number at top speed, S = (R/c)²·η·N/P
+  "limited", never above the upwind value) and e_y = C_y·(Δy_e/L_y)^q·S^(−b) + C_m·(Δy_m/B)²
+  axially (Δy_e the edge row: the axial pressure gradient is steepest at the edges, where the
+  film pressure falls to ambient; q = 1.6 measured; L_y = min(B, R·arc) the length over which
+  it falls: the whole width of a short bearing, about the load zone's circumferential extent
+  near the edges of a long one, so L/D enters; Δy_m the largest row, whose error on the film's
+  axial profile the rig-type bearings show), with S the Sommerfeld number at top speed,
+  S = (R/c)²·η·N/P, taken no lower than the lowest S fitted (:data:`ERROR_MODEL` "S_min")
   (Raimondi–Boyd; N rev/s, P = W/(D·B)): a heavy, thin-oil bearing (small S) keeps its
   asperities in contact into higher speeds, where the hydrodynamic film, and its grid error,
   decide the asperity load. C_θ is fitted to the θ-halvings of eight bearings of the rig's
   geometry (S = 0.014–0.77; at first order the error is twice a halving's change, and C_θ
-  shows no trend with S), C_y and b to the heavy bearing and the rig; see
+  shows no trend with S), C_y and b to the heavy bearing and the rig, C_m to the rig-type
+  bearings' row doublings; see
   :data:`ERROR_MODEL`. It is an empirical fit, not a theory: the benchmark
   (benchmarks/bench_autogrid.py) checks it on the bundled problems.
 * **θ.** Rings of Δθ_f such that e_θ ≤ :data:`TARGET_THETA` within the window the thinnest gap
   sweeps before lift-off (:func:`theta_window`: from the resting contact arc's leading edge
   to the short-bearing attitude angle at the film where the asperity contact ends), growing
   by 1.2 per ring outside it up to :data:`COARSEST_RING`; the ring count follows.
-* **y.** Rows graded towards both edges (growth 1.5), the edge row such that
-  e_y ≤ :data:`TARGET_Y`, the middle rows at most B/4 (and, for a tilted shaft, at most the
-  width across which its gap changes by σ/2); the row count follows (at least 4).
+* **y.** Rows graded towards both edges (growth 1.5), the edge row such that the edge term
+  e_y,edge ≤ :data:`TARGET_Y_EDGE`, every row at most the middle row Δy_m of
+  e_y,mid = C_m·(Δy_m/B)² ≤ :data:`TARGET_Y_MIDDLE` (B/7.9: the rig-type bearings' 4-row
+  error, measured) and, for a tilted shaft, at most the width across which its gap changes
+  by σ/2; the row count follows (at least 4).
 * **supply.** ``align_supply``: the nearest cell edges are moved onto each feature's edges
   (jbopt.grid.align_edges), so each feature covers its true area.
 * Smooth surfaces (no contact arc): the window is the hydrodynamic load zone at top speed
@@ -61,7 +66,8 @@ class GridWarning(UserWarning):
     represents at another size than the problem gives (jbopt.grid_warning says which)."""
 
 
-#: e_θ = C_θ (Δθ/arc)^p per couette_scheme, e_y = C_y (Δy_e/L_y)^q S^(−b) (fractions; module
+#: e_θ = C_θ (Δθ/arc)^p per couette_scheme, e_y = C_y (Δy_e/L_y)^q S^(−b) + C_m (Δy_m/B)²
+#: (fractions; module
 #: docstring). θ, upwind (p = 1): twice the wear change of one θ-halving of the former
 #: automatic grids (docs/convergence.md), divided by their Δθ/arc, is C = 0.26–0.67 on the
 #: 157 rad/s² start-ups (8 bearings, S = 0.014–0.77; least squares C = 0.43·S^−0.05) and
@@ -69,15 +75,24 @@ class GridWarning(UserWarning):
 #: against its grid-independent wear give 0.81–0.94 on its finer grids: C_θ = 0.9, no S.
 #: (The rig's 1800 rad/s² start-up on its 264-ring automatic grid: θ×2 −0.48 %, i.e. C ≈ 1.5
 #: there: the fast ramp errs more than the fit.) Limited (p = 1.5): the rig's two 628 rad/s²
-#: ladders give C = 1.8–3.0 on their finer grids:
-#: 3.0 (one bearing: the upwind law caps it). y: heavy bearing 16 rows 1.5 % low (8 → 16 → 32
-#: rows +3 %, +1 %, order 1.6), rig: 4 → 16 rows +0.1 % wear, +0.4 % lift-off: b = 1.5,
-#: C_y = 0.0022 in (Δy_e/B)^q, i.e. 0.0022·(11.078 mm/16 mm)^1.6 = 0.00122 in (Δy_e/L_y)^q
-#: (heavy: L_y = R·arc = 11.08 mm).
+#: ladders give C = 1.8–3.0 on their finer grids: 3.0 (one bearing: the upwind law caps it).
+#: y, edge term: the heavy bearing's 12 graded rows (edge 0.385 mm, L_y 11.08 mm, S 0.0144)
+#: change its slow start-up's wear +0.69 % when doubled: 1.03 % at order 1.6, taken as 1.3 %
+#: for the middle rows' part of the other sign (below); the rig's 8 uniform rows (2 mm) change
+#: by ≤ 0.06 % to 16: b = 2 (b = 1.5 under-predicted the heavy bearing 2.5x),
+#: C_y = 0.013·0.0144²/(0.385/11.08)^1.6. Middle term: 4 → 8 → 16 rows (66 graded rings, the
+#: 1800 rad/s² start-up) change the rig's wear −0.67 %, −0.04 %; 4 → 8 rows on the automatic
+#: grids −0.70 % (rig, largest row 5/16 of B), −0.90 % (0.5 kN), −0.85 % (30 mPa s), −1.29 %
+#: (L/D 0.25: 5/12 of B), −0.02 % (L/D 1, 10/48): C_m = 0.1 ≥ change/(Δy_m/B)² (0.07–0.09;
+#: L/D 1: 0.005). S below S_min = 0.0144 (the heaviest bearing measured) is taken as S_min:
+#: the law is not extrapolated (below it the edge rows would shrink without a bound).
 ERROR_MODEL = {"theta": {"upwind": (0.9, 1.0), "limited": (3.0, 1.5)},
-               "C_y": 0.0022 * (11.07842e-3 / 16e-3) ** 1.6, "q": 1.6, "b": 1.5}
-#: error shares of the 1 % target: θ and y (they add, in the worst case)
+               "C_y": 0.013 * 0.0144 ** 2 / (0.385e-3 / 11.07842e-3) ** 1.6, "q": 1.6,
+               "b": 2.0, "S_min": 0.0144, "C_m": 0.1}
+#: error shares of the 1 % target: θ and y (they add, in the worst case); y's share split
+#: between the edge rows and the largest row
 TARGET_THETA, TARGET_Y = 0.006, 0.004
+TARGET_Y_EDGE, TARGET_Y_MIDDLE = 0.0024, 0.0016
 #: the coarse-grid warning: a predicted e_y above this (7.5 %)
 WARN_ERROR = 0.075
 #: ... and a predicted e_θ above this: the upwind law at the former criterion, 4 rings across
@@ -189,12 +204,27 @@ def theta_window(problem) -> tuple[float, float]:
     return 0.5 * (lo + hi), 0.5 * (hi - lo)
 
 
-def predicted_errors(problem, ring_in_arc: float, edge_row: float) -> tuple[float, float]:
+def predicted_errors(problem, ring_in_arc: float, edge_row: float,
+                     largest_row: float | None = None) -> tuple[float, float]:
     """(e_θ, e_y): the error model's fractions for the largest ring across the resting contact
-    arc [rad] and the edge row [m] (module docstring); e_θ = 0 for smooth surfaces."""
-    m, s = ERROR_MODEL, sommerfeld(problem)
-    e_y = m["C_y"] * (edge_row / axial_scale(problem)) ** m["q"] * s ** -m["b"]
+    arc [rad], the edge row [m] and, if given, the largest row [m] (module docstring; without
+    it e_y is the edge term alone, as the coarse-grid warning uses it); e_θ = 0 for smooth
+    surfaces."""
+    e_y = _edge_coefficient(problem) * (edge_row / axial_scale(problem)) ** ERROR_MODEL["q"]
+    if largest_row is not None:
+        e_y += ERROR_MODEL["C_m"] * (largest_row / problem.bearing.width) ** 2
     return theta_error(problem, ring_in_arc), e_y
+
+
+def _edge_coefficient(problem) -> float:
+    """C_y·S^(−b) of the edge term, S no lower than the fitted range's S_min."""
+    m = ERROR_MODEL
+    return m["C_y"] * max(sommerfeld(problem), m["S_min"]) ** -m["b"]
+
+
+def largest_row_for(width: float) -> float:
+    """The largest row [m] whose middle term C_m·(Δy/B)² is TARGET_Y_MIDDLE (B/7.9)."""
+    return width * math.sqrt(TARGET_Y_MIDDLE / ERROR_MODEL["C_m"])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -234,7 +264,7 @@ def _choose_grid(problem):
         raise ProblemError("grid", None, "required with elasticity.model = \"file\": a "
                            "compliance file fits one grid only, so the grid cannot be chosen "
                            "automatically; give [grid] circumferential and axial", missing=True)
-    m, s = ERROR_MODEL, sommerfeld(problem)
+    m = ERROR_MODEL
     B = problem.bearing.width
     arc = resting_contact_arc(problem)
     eps, psi = _short_bearing(problem)
@@ -246,8 +276,9 @@ def _choose_grid(problem):
         fine, window, centre = 2 * zone / 12, max(zone, SMOOTH_WINDOW), psi
     fine = min(fine, COARSEST_RING)
     lo, hi = GRID_LIMITS["circumferential"]
-    edge = axial_scale(problem) * (TARGET_Y / (m["C_y"] * s ** -m["b"])) ** (1 / m["q"])
-    edge = min(edge, B / 4, _tilt_row(problem))
+    middle = min(largest_row_for(B), _tilt_row(problem))
+    edge = axial_scale(problem) * (TARGET_Y_EDGE / _edge_coefficient(problem)) ** (1 / m["q"])
+    edge = min(edge, middle)
     if isinstance(problem.elasticity, Ring):  # equal rings and rows (Fourier modes)
         return _uniform_grid(problem, 4 * math.ceil(2 * math.pi / fine / 4),
                              max(4, math.ceil(B / edge)))
@@ -255,23 +286,25 @@ def _choose_grid(problem):
     nc = min(hi, max(lo, _ring_count(fine, centre, window, ratio)))
     refine = GridRefine(half_width=window, size_ratio=ratio, centre=centre,
                         growth=RING_GROWTH) if ratio > 1.0 else None
-    row_ratio = max(1.0, (B / 4) / edge)
+    row_ratio = min(100.0, max(1.0, middle / edge))  # the [grid.refine_axial] limit
     na = _row_count(B, edge, row_ratio)
     axial = GridRefineAxial(size_ratio=row_ratio, growth=ROW_GROWTH) if row_ratio > 1.0 else None
     grid = Grid(nc, na, refine, axial, align_supply=bool(problem.bearing.supply))
-    return _after_alignment(problem, grid, arc, fine, edge)
+    return _after_alignment(problem, grid, arc, fine, edge, middle)
 
 
-def _after_alignment(problem, grid, arc, fine, edge):
+def _after_alignment(problem, grid, arc, fine, edge, middle):
     """``grid`` with rows (then rings) added until, after the supply alignment has moved its
-    edges, the edge rows are at most ``edge`` and the rings across the contact arc at most
-    ``fine`` (an alignment may widen the cell next to a feature edge by up to half a cell)."""
+    edges, the edge rows are at most ``edge``, every row at most ``middle`` and the rings
+    across the contact arc at most ``fine`` (an alignment may widen the cell next to a feature
+    edge by up to half a cell)."""
     from jbopt.grid import GRID_LIMITS, FilmGrid
 
     tol = 1 + 1e-9
     for _ in range(64):
         g = FilmGrid.from_problem(problem, grid)
-        rows_ok = max(g.row_dy[0], g.row_dy[-1]) <= edge * tol
+        rows_ok = (max(g.row_dy[0], g.row_dy[-1]) <= edge * tol
+                   and g.row_dy.max() <= middle * tol)
         rings_ok = arc is None or _largest_ring_in_arc(g.ring_edges, arc) <= fine * tol
         if rows_ok and rings_ok:
             break

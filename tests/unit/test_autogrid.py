@@ -25,6 +25,7 @@ from jbopt.model import BearingModel
 from jbopt.problem import Grid, GridRefine, GridRefineAxial, ProblemError, Supply
 from jbopt.problem_io import load_problem, problem_from_dict, problem_to_toml, save_problem
 from jbopt.profile import Segment
+from jbopt.sensitivities import with_value
 
 BUNDLED = sorted(p.name for p in PROBLEMS.glob("*.toml"))
 
@@ -206,13 +207,38 @@ def test_auto_grid_meets_its_criteria(name):
     from jbopt.autogrid import _largest_ring_in_arc
 
     ring = _largest_ring_in_arc(fg.ring_edges, arc) if arc is not None else 0.0
-    e_t, e_y = autogrid.predicted_errors(p, ring, float(fg.row_dy[0]))
+    edge, largest = float(max(fg.row_dy[0], fg.row_dy[-1])), float(fg.row_dy.max())
+    e_t, e_edge = autogrid.predicted_errors(p, ring, edge)
+    _, e_y = autogrid.predicted_errors(p, ring, edge, largest)
     # a uniform (ring-elastic) grid may need more rings than the limit allows: it stops there
     assert e_t <= autogrid.TARGET_THETA * (1 + 1e-9) or g.circumferential == 2048
-    assert e_y <= autogrid.TARGET_Y * (1 + 1e-9) or fg.row_dy.max() <= p.bearing.width / 4 + 1e-15
+    assert e_edge <= autogrid.TARGET_Y_EDGE * (1 + 1e-9)
+    assert largest <= autogrid.largest_row_for(p.bearing.width) * (1 + 1e-9)
+    assert e_y <= autogrid.TARGET_Y * (1 + 1e-9)
     assert autogrid.supply_mismatches(p, fg) == []
     assert jbopt.grid_warning(p, g) is None
     assert 8 <= g.circumferential <= 2048 and 4 <= g.axial <= 2048
+
+
+@pytest.mark.parametrize("load, speed_rpm, viscosity", [
+    (23040.0, 100.0, 1e-3), (3840.0, 100.0, 1e-3), (23040.0, 1000.0, 15e-3)])
+def test_auto_grid_of_a_bearing_far_below_the_fitted_sommerfeld_range(rig, load, speed_rpm,
+                                                                       viscosity):
+    """Cases of studies/robustness.toml with S = 1e-4 … 6e-4 (30 MPa on 1 mPa·s oil): the edge
+    law is not extrapolated below ERROR_MODEL["S_min"] (it asked for a row grading of 330-1550,
+    beyond [grid.refine_axial]'s limit of 100, and auto_grid raised), so their rows are those
+    of a bearing at S_min with the same contact arc."""
+    p = with_value(with_value(with_value(rig, "shaft.load", load), "cycle.top_speed",
+                              speed_rpm * math.pi / 30), "lubricant.viscosity", viscosity)
+    assert autogrid.sommerfeld(p) < autogrid.ERROR_MODEL["S_min"]
+    g = jbopt.auto_grid(p)
+    assert g.refine_axial is None or g.refine_axial.size_ratio <= 100.0
+    fg = FilmGrid.from_problem(p, g)
+    edge = float(max(fg.row_dy[0], fg.row_dy[-1]))
+    _, e_edge = autogrid.predicted_errors(p, 0.0, edge)
+    assert e_edge <= autogrid.TARGET_Y_EDGE * (1 + 1e-9) and 4 <= g.axial <= 64
+    at_s_min = autogrid._edge_coefficient(p) * autogrid.ERROR_MODEL["S_min"] ** 2
+    assert at_s_min == pytest.approx(autogrid.ERROR_MODEL["C_y"], rel=1e-12)
 
 
 def _with_scheme(p, scheme):
@@ -365,8 +391,9 @@ MAX_CHANGE, MAX_CHANGE_UPWIND = 0.006, 0.005
 def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
     """problems/heavy_thin_oil.toml, 157 rad/s² start-up, upwind scheme: start-up wear and
     lift-off change by less than MAX_CHANGE_UPWIND when its rings or rows are doubled. Measured
-    on the former 124x12 (−0.66 / −0.40 % and +0.68 / +0.57 %, about 4 min CPU); the first-order
-    θ rule now gives it 252x12, not yet run through this test (expect ~15 min CPU)."""
+    on the former 124x12 (−0.66 / −0.40 % and +0.68 / +0.57 %, about 4 min CPU). This version
+    gives it 252x18; its rows doubled, measured at 126 rings: +0.44 / +0.39 % (234 s CPU for
+    126x36). Not yet run through this test on 252x18 (expect 30-40 min CPU: 504x18 and 252x36)."""
     changes = _refinement_changes(_bundled("heavy_thin_oil.toml"), 157.0)
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE_UPWIND), (name, d)
@@ -375,8 +402,9 @@ def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
 @pytest.mark.slow
 def test_rig_auto_grid_within_target_of_its_refinements(rig):
     """problems/testrig.toml, 157 rad/s² start-up on the limited Couette scheme (its automatic
-    grid 152x4): measured θ×2 −0.24 / −0.06 %, y×2 −0.36 / −0.02 % (wear / lift-off), about
-    3 min CPU. The former second-order rule's 84x4 missed it (−1.43 % in θ)."""
+    grid 152x10; measured on the former 152x4: θ×2 −0.24 / −0.06 %, y×2 −0.36 / −0.02 % (wear /
+    lift-off), about 3 min CPU; 10 rows: about 2.5x that). The former second-order rule's 84x4
+    missed it (−1.43 % in θ)."""
     changes = _refinement_changes(rig, 157.0, scheme="limited")
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE), (name, d)
