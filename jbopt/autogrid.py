@@ -12,19 +12,20 @@ rotation (docs/conventions.md). The choice (docs/convergence.md, "The automatic 
   e_θ = C_θ·(Δθ_f/arc)^p circumferentially (Δθ_f the largest ring across the resting contact
   arc ``arc``, jbopt.convergence.resting_contact_arc; p the order of ``[solver]
   couette_scheme``: 1 for "upwind", whose upwinded Couette flux is first order, 1.5 for
-  "limited", never above the upwind value) and e_y = C_y·(Δy_e/L_y)^q·S^(−b) + C_m·(Δy_m/B)²
-  axially (Δy_e the edge row: the axial pressure gradient is steepest at the edges, where the
-  film pressure falls to ambient; q = 1.6 measured; L_y = min(B, R·arc) the length over which
-  it falls: the whole width of a short bearing, about the load zone's circumferential extent
-  near the edges of a long one, so L/D enters; Δy_m the largest row, whose error on the film's
-  axial profile the rig-type bearings show), with S the Sommerfeld number at top speed,
+  "limited", never above the upwind value) and
+  e_y = C_y·(Δy_e/L_y)^q·S^(−b) + C_m·max(1, sqrt(S_m/S))·(Δy_m/B)² axially (Δy_e the edge
+  row: the axial pressure gradient is steepest at the edges, where the film pressure falls to
+  ambient; q = 1.6 measured; L_y = min(B, R·arc) the length over which it falls: the whole
+  width of a short bearing, about the load zone's circumferential extent near the edges of a
+  long one, so L/D enters; Δy_m the largest row, whose error on the film's axial profile the
+  row doublings show), with S the Sommerfeld number at top speed,
   S = (R/c)²·η·N/P, taken no lower than the lowest S fitted (:data:`ERROR_MODEL` "S_min")
   (Raimondi–Boyd; N rev/s, P = W/(D·B)): a heavy, thin-oil bearing (small S) keeps its
   asperities in contact into higher speeds, where the hydrodynamic film, and its grid error,
   decide the asperity load. C_θ is fitted to the θ-halvings of eight bearings of the rig's
   geometry (S = 0.014–0.77; at first order the error is twice a halving's change, and C_θ
-  shows no trend with S), C_y and b to the heavy bearing and the rig, C_m to the rig-type
-  bearings' row doublings; see
+  shows no trend with S), C_y and b to the heavy bearing and the rig, C_m and S_m to the
+  rig-type bearings' row doublings and the heavy bearing's row ladder; see
   :data:`ERROR_MODEL`. It is an empirical fit, not a theory: the benchmark
   (benchmarks/bench_autogrid.py) checks it on the bundled problems.
 * **θ.** Rings of Δθ_f such that e_θ ≤ :data:`TARGET_THETA` within the window the thinnest gap
@@ -33,9 +34,10 @@ rotation (docs/conventions.md). The choice (docs/convergence.md, "The automatic 
   by 1.2 per ring outside it up to :data:`COARSEST_RING`; the ring count follows.
 * **y.** Rows graded towards both edges (growth 1.5), the edge row such that the edge term
   e_y,edge ≤ :data:`TARGET_Y_EDGE`, every row at most the middle row Δy_m of
-  e_y,mid = C_m·(Δy_m/B)² ≤ :data:`TARGET_Y_MIDDLE` (B/7.9: the rig-type bearings' 4-row
-  error, measured) and, for a tilted shaft, at most the width across which its gap changes
-  by σ/2; the row count follows (at least 4).
+  e_y,mid ≤ :data:`TARGET_Y_MIDDLE` (B/7.9 for S ≥ S_m, B/13.7 at S_min: the rig-type
+  bearings' 4-row error and the heavy bearing's row ladder, measured) and, for a tilted
+  shaft, at most the width across which its gap changes by σ/2; the row count follows (at
+  least 4).
 * **supply.** ``align_supply``: the nearest cell edges are moved onto each feature's edges
   (jbopt.grid.align_edges), so each feature covers its true area.
 * Smooth surfaces (no contact arc): the window is the hydrodynamic load zone at top speed
@@ -66,8 +68,8 @@ class GridWarning(UserWarning):
     represents at another size than the problem gives (jbopt.grid_warning says which)."""
 
 
-#: e_θ = C_θ (Δθ/arc)^p per couette_scheme, e_y = C_y (Δy_e/L_y)^q S^(−b) + C_m (Δy_m/B)²
-#: (fractions; module
+#: e_θ = C_θ (Δθ/arc)^p per couette_scheme,
+#: e_y = C_y (Δy_e/L_y)^q S^(−b) + C_m max(1, sqrt(S_m/S)) (Δy_m/B)² (fractions; module
 #: docstring). θ, upwind (p = 1): twice the wear change of one θ-halving of the former
 #: automatic grids (docs/convergence.md), divided by their Δθ/arc, is C = 0.26–0.67 on the
 #: 157 rad/s² start-ups (8 bearings, S = 0.014–0.77; least squares C = 0.43·S^−0.05) and
@@ -84,11 +86,17 @@ class GridWarning(UserWarning):
 #: 1800 rad/s² start-up) change the rig's wear −0.67 %, −0.04 %; 4 → 8 rows on the automatic
 #: grids −0.70 % (rig, largest row 5/16 of B), −0.90 % (0.5 kN), −0.85 % (30 mPa s), −1.29 %
 #: (L/D 0.25: 5/12 of B), −0.02 % (L/D 1, 10/48): C_m = 0.1 ≥ change/(Δy_m/B)² (0.07–0.09;
-#: L/D 1: 0.005). S below S_min = 0.0144 (the heaviest bearing measured) is taken as S_min:
-#: the law is not extrapolated (below it the edge rows would shrink without a bound).
+#: L/D 1: 0.005), flat in S over S = 0.14-0.77. The heavy bearing's middle rows err 3x more:
+#: its y ladder at 126 rings (18 / 36 / 72 rows: +0.44 %, +0.16 %, order 1.44, 18 rows 0.69 %
+#: low) split by halving the edge rows alone (+0.15 %: e_edge 0.21 %, the edge term's 0.24 %)
+#: and the largest row alone 1.94 → 1.34 mm (+0.23 %: e_mid 0.44 % at order 2, C_m = 0.30):
+#: C_m·max(1, sqrt(S_m/S)) with S_m = 0.13 (two groups of bearings fitted, S between them
+#: interpolated). S below S_min = 0.0144 (the heaviest bearing measured) is taken as S_min in
+#: both terms: the laws are not extrapolated (below it the edge rows would shrink without a
+#: bound).
 ERROR_MODEL = {"theta": {"upwind": (0.9, 1.0), "limited": (3.0, 1.5)},
                "C_y": 0.013 * 0.0144 ** 2 / (0.385e-3 / 11.07842e-3) ** 1.6, "q": 1.6,
-               "b": 2.0, "S_min": 0.0144, "C_m": 0.1}
+               "b": 2.0, "S_min": 0.0144, "C_m": 0.1, "S_m": 0.13}
 #: error shares of the 1 % target: θ and y (they add, in the worst case); y's share split
 #: between the edge rows and the largest row
 TARGET_THETA, TARGET_Y = 0.006, 0.004
@@ -212,7 +220,7 @@ def predicted_errors(problem, ring_in_arc: float, edge_row: float,
     surfaces."""
     e_y = _edge_coefficient(problem) * (edge_row / axial_scale(problem)) ** ERROR_MODEL["q"]
     if largest_row is not None:
-        e_y += ERROR_MODEL["C_m"] * (largest_row / problem.bearing.width) ** 2
+        e_y += _middle_coefficient(problem) * (largest_row / problem.bearing.width) ** 2
     return theta_error(problem, ring_in_arc), e_y
 
 
@@ -222,9 +230,18 @@ def _edge_coefficient(problem) -> float:
     return m["C_y"] * max(sommerfeld(problem), m["S_min"]) ** -m["b"]
 
 
-def largest_row_for(width: float) -> float:
-    """The largest row [m] whose middle term C_m·(Δy/B)² is TARGET_Y_MIDDLE (B/7.9)."""
-    return width * math.sqrt(TARGET_Y_MIDDLE / ERROR_MODEL["C_m"])
+def _middle_coefficient(problem) -> float:
+    """C_m of the middle term: C_m·max(1, sqrt(S_m/S)), S no lower than S_min (a heavy,
+    thin-oil bearing's film profile across the width errs more on the same rows)."""
+    m = ERROR_MODEL
+    s = max(sommerfeld(problem), m["S_min"])
+    return m["C_m"] * max(1.0, math.sqrt(m["S_m"] / s))
+
+
+def largest_row_for(problem) -> float:
+    """The largest row [m] whose middle term C_m·(Δy/B)² is TARGET_Y_MIDDLE (B/7.9 for
+    S ≥ S_m, B/13.7 at S_min)."""
+    return problem.bearing.width * math.sqrt(TARGET_Y_MIDDLE / _middle_coefficient(problem))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -276,7 +293,7 @@ def _choose_grid(problem):
         fine, window, centre = 2 * zone / 12, max(zone, SMOOTH_WINDOW), psi
     fine = min(fine, COARSEST_RING)
     lo, hi = GRID_LIMITS["circumferential"]
-    middle = min(largest_row_for(B), _tilt_row(problem))
+    middle = min(largest_row_for(problem), _tilt_row(problem))
     edge = axial_scale(problem) * (TARGET_Y_EDGE / _edge_coefficient(problem)) ** (1 / m["q"])
     edge = min(edge, middle)
     if isinstance(problem.elasticity, Ring):  # equal rings and rows (Fourier modes)

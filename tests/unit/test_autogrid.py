@@ -213,7 +213,7 @@ def test_auto_grid_meets_its_criteria(name):
     # a uniform (ring-elastic) grid may need more rings than the limit allows: it stops there
     assert e_t <= autogrid.TARGET_THETA * (1 + 1e-9) or g.circumferential == 2048
     assert e_edge <= autogrid.TARGET_Y_EDGE * (1 + 1e-9)
-    assert largest <= autogrid.largest_row_for(p.bearing.width) * (1 + 1e-9)
+    assert largest <= autogrid.largest_row_for(p) * (1 + 1e-9)
     assert e_y <= autogrid.TARGET_Y * (1 + 1e-9)
     assert autogrid.supply_mismatches(p, fg) == []
     assert jbopt.grid_warning(p, g) is None
@@ -392,8 +392,10 @@ def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
     """problems/heavy_thin_oil.toml, 157 rad/s² start-up, upwind scheme: start-up wear and
     lift-off change by less than MAX_CHANGE_UPWIND when its rings or rows are doubled. Measured
     on the former 124x12 (−0.66 / −0.40 % and +0.68 / +0.57 %, about 4 min CPU). This version
-    gives it 252x18; its rows doubled, measured at 126 rings: +0.44 / +0.39 % (234 s CPU for
-    126x36). Not yet run through this test on 252x18 (expect 30-40 min CPU: 504x18 and 252x36)."""
+    gives it 252x25; at 126 rings its 25 rows are 0.40 / 0.27 % below the y-converged values
+    of a 18 / 36 / 72-row ladder (docs/convergence.md), a doubling to 50 rows should change
+    them by about 0.27 / 0.2 %. Not yet run through this test on 252x25 (expect about 2 h CPU:
+    504x25 and 252x50)."""
     changes = _refinement_changes(_bundled("heavy_thin_oil.toml"), 157.0)
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE_UPWIND), (name, d)
