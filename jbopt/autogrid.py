@@ -76,12 +76,15 @@ class GridWarning(UserWarning):
 #: 0.49–1.19 on the 1800 rad/s² ones (C = 0.84·S^0.02); the rig's ladders at 628 rad/s²
 #: against its grid-independent wear give 0.81–0.94 on its finer grids: C_θ = 0.9, no S.
 #: (The rig's 1800 rad/s² start-up on its 264-ring automatic grid: θ×2 −0.48 %, i.e. C ≈ 1.5
-#: there: the fast ramp errs more than the fit.) Limited (p = 1.5): the rig's two 628 rad/s²
-#: ladders give C = 1.8–3.0 on their finer grids: 3.0 (one bearing: the upwind law caps it).
+#: there: the fast ramp errs more than the fit; 0.5 kN and 30 mPa s: 2.6 and 2.9, so the rule
+#: misses the 1 % target on their fast ramps, docs/convergence.md.) Limited (p = 1.5): the
+#: rig's two 628 rad/s² ladders give C = 1.8–3.0 on their finer grids: 3.0 (one bearing: the
+#: upwind law caps it).
 #: y, edge term: the heavy bearing's 12 graded rows (edge 0.385 mm, L_y 11.08 mm, S 0.0144)
 #: change its slow start-up's wear +0.69 % when doubled: 1.03 % at order 1.6, taken as 1.3 %
-#: for the middle rows' part of the other sign (below); the rig's 8 uniform rows (2 mm) change
-#: by ≤ 0.06 % to 16: b = 2 (b = 1.5 under-predicted the heavy bearing 2.5x),
+#: for a middle rows' part of the other sign (the split below found it of the same sign, and
+#: the edge part 0.21 % where this term predicts 0.24 %: C_y stays); the rig's 8 uniform rows
+#: (2 mm) change by ≤ 0.06 % to 16: b = 2 (b = 1.5 under-predicted the heavy bearing 2.5x),
 #: C_y = 0.013·0.0144²/(0.385/11.08)^1.6. Middle term: 4 → 8 → 16 rows (66 graded rings, the
 #: 1800 rad/s² start-up) change the rig's wear −0.67 %, −0.04 %; 4 → 8 rows on the automatic
 #: grids −0.70 % (rig, largest row 5/16 of B), −0.90 % (0.5 kN), −0.85 % (30 mPa s), −1.29 %
@@ -224,18 +227,21 @@ def predicted_errors(problem, ring_in_arc: float, edge_row: float,
     return theta_error(problem, ring_in_arc), e_y
 
 
+def _fitted_sommerfeld(problem) -> float:
+    """S as the axial laws take it: no lower than the fitted range's S_min."""
+    return max(sommerfeld(problem), ERROR_MODEL["S_min"])
+
+
 def _edge_coefficient(problem) -> float:
-    """C_y·S^(−b) of the edge term, S no lower than the fitted range's S_min."""
-    m = ERROR_MODEL
-    return m["C_y"] * max(sommerfeld(problem), m["S_min"]) ** -m["b"]
+    """C_y·S^(−b) of the edge term."""
+    return ERROR_MODEL["C_y"] * _fitted_sommerfeld(problem) ** -ERROR_MODEL["b"]
 
 
 def _middle_coefficient(problem) -> float:
-    """C_m of the middle term: C_m·max(1, sqrt(S_m/S)), S no lower than S_min (a heavy,
-    thin-oil bearing's film profile across the width errs more on the same rows)."""
+    """C_m·max(1, sqrt(S_m/S)) of the middle term (a heavy, thin-oil bearing's film profile
+    across the width errs more on the same rows)."""
     m = ERROR_MODEL
-    s = max(sommerfeld(problem), m["S_min"])
-    return m["C_m"] * max(1.0, math.sqrt(m["S_m"] / s))
+    return m["C_m"] * max(1.0, math.sqrt(m["S_m"] / _fitted_sommerfeld(problem)))
 
 
 def largest_row_for(problem) -> float:
