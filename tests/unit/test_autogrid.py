@@ -394,8 +394,9 @@ def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
     on the former 124x12 (−0.66 / −0.40 % and +0.68 / +0.57 %, about 4 min CPU). This version
     gives it 252x25; at 126 rings its 25 rows are 0.40 / 0.27 % below the y-converged values
     of a 18 / 36 / 72-row ladder (docs/convergence.md), a doubling to 50 rows should change
-    them by about 0.27 / 0.2 %. Not yet run through this test on 252x25 (expect about 2 h CPU:
-    504x25 and 252x50)."""
+    them by about 0.27 / 0.2 %; its rings doubled on 18 rows (252x18 -> 504x18) changed them by
+    −0.07 / −0.07 %. Not yet run through this test on 252x25 (expect about 2 h CPU: 504x25 and
+    252x50)."""
     changes = _refinement_changes(_bundled("heavy_thin_oil.toml"), 157.0)
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE_UPWIND), (name, d)
@@ -405,8 +406,8 @@ def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
 def test_rig_auto_grid_within_target_of_its_refinements(rig):
     """problems/testrig.toml, 157 rad/s² start-up on the limited Couette scheme (its automatic
     grid 152x10; measured on the former 152x4: θ×2 −0.24 / −0.06 %, y×2 −0.36 / −0.02 % (wear /
-    lift-off), about 3 min CPU; 10 rows: about 2.5x that). The former second-order rule's 84x4
-    missed it (−1.43 % in θ)."""
+    lift-off), about 3 min CPU; passed on 152x10 on 2026-12-25 in 21 min). The former
+    second-order rule's 84x4 missed it (−1.43 % in θ)."""
     changes = _refinement_changes(rig, 157.0, scheme="limited")
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE), (name, d)
