@@ -280,7 +280,7 @@ def _choose_grid(problem):
     """:func:`auto_grid`, computed."""
     from jbopt.elastic_models import ComplianceFile, Ring
     from jbopt.grid import GRID_LIMITS
-    from jbopt.problem_grid import Grid, GridRefine, GridRefineAxial
+    from jbopt.problem_grid import MAX_SIZE_RATIO, Grid, GridRefine, GridRefineAxial
     from jbopt.schema import ProblemError
 
     if isinstance(problem.elasticity, ComplianceFile):
@@ -305,11 +305,11 @@ def _choose_grid(problem):
     if isinstance(problem.elasticity, Ring):  # equal rings and rows (Fourier modes)
         return _uniform_grid(problem, 4 * math.ceil(2 * math.pi / fine / 4),
                              max(4, math.ceil(B / edge)))
-    ratio = min(100.0, max(1.0, COARSEST_RING / fine))
+    ratio = min(MAX_SIZE_RATIO, max(1.0, COARSEST_RING / fine))
     nc = min(hi, max(lo, _ring_count(fine, centre, window, ratio)))
     refine = GridRefine(half_width=window, size_ratio=ratio, centre=centre,
                         growth=RING_GROWTH) if ratio > 1.0 else None
-    row_ratio = min(100.0, max(1.0, middle / edge))  # the [grid.refine_axial] limit
+    row_ratio = min(MAX_SIZE_RATIO, max(1.0, middle / edge))
     na = _row_count(B, edge, row_ratio)
     axial = GridRefineAxial(size_ratio=row_ratio, growth=ROW_GROWTH) if row_ratio > 1.0 else None
     grid = Grid(nc, na, refine, axial, align_supply=bool(problem.bearing.supply))

@@ -18,6 +18,9 @@ from jbopt.schema import ProblemError, Range, check_fields, check_instance, key
 
 __all__ = ["Grid", "GridRefine", "GridRefineAxial"]
 
+#: the largest coarsest/finest cell size ratio of a graded window in θ or y
+MAX_SIZE_RATIO = 100.0
+
 
 @dataclass(frozen=True)
 class GridRefine:
@@ -28,7 +31,7 @@ class GridRefine:
     half_width: float = key("angle", "half-width of the refined window", range=Range(
         "an angle", lo=0.0, hi=math.pi, lo_open=True, hi_open=True), example='"30 deg"')
     size_ratio: float = key("dimensionless", "coarsest / finest cell size (1: uniform)",
-                            range=Range("a size ratio", lo=1.0, hi=100.0))
+                            range=Range("a size ratio", lo=1.0, hi=MAX_SIZE_RATIO))
     centre: float = key("angle", "centre of the refined window, from the load direction", 0.0,
                         range=Range("an angle (any real)"))
     growth: float = key("dimensionless", "largest size ratio of neighbouring cells outside the "
@@ -48,7 +51,7 @@ class GridRefineAxial:
     stays [grid] axial."""
 
     size_ratio: float = key("dimensionless", "largest / edge row size (1: uniform)",
-                            range=Range("a size ratio", lo=1.0, hi=100.0))
+                            range=Range("a size ratio", lo=1.0, hi=MAX_SIZE_RATIO))
     growth: float = key("dimensionless", "largest size ratio of neighbouring rows", 1.5,
                         range=Range("a growth factor", lo=1.0, hi=2.0, lo_open=True))
     _section: ClassVar[str] = "grid.refine_axial"

@@ -237,8 +237,9 @@ def test_auto_grid_of_a_bearing_far_below_the_fitted_sommerfeld_range(rig, load,
     edge = float(max(fg.row_dy[0], fg.row_dy[-1]))
     _, e_edge = autogrid.predicted_errors(p, 0.0, edge)
     assert e_edge <= autogrid.TARGET_Y_EDGE * (1 + 1e-9) and 4 <= g.axial <= 64
-    at_s_min = autogrid._edge_coefficient(p) * autogrid.ERROR_MODEL["S_min"] ** 2
-    assert at_s_min == pytest.approx(autogrid.ERROR_MODEL["C_y"], rel=1e-12)
+    m = autogrid.ERROR_MODEL
+    at_s_min = autogrid._edge_coefficient(p) * m["S_min"] ** m["b"]
+    assert at_s_min == pytest.approx(m["C_y"], rel=1e-12)
 
 
 def _with_scheme(p, scheme):
