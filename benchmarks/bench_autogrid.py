@@ -16,6 +16,7 @@ machine are inflated. Run from the repository root, cheapest first:
     python benchmarks/bench_autogrid.py rig heavy --accel 157  # some of them, one ramp
     python benchmarks/bench_autogrid.py heavy --no-refine      # the automatic grid alone
     python benchmarks/bench_autogrid.py rig --scheme limited   # [solver] couette_scheme
+    python benchmarks/bench_autogrid.py thick --accel 1800 --only theta --rows 4  # θ alone
 """
 from __future__ import annotations
 
@@ -80,7 +81,7 @@ def run(problem, grid):
     return s["wear_volume_start_up"], s["lift_off_speed"], time.process_time() - t0
 
 
-def bench(name, accel, refine=True, say=print, scheme="upwind", only=None):
+def bench(name, accel, refine=True, say=print, scheme="upwind", only=None, rows=None):
     import dataclasses
 
     label, build = BEARINGS[name]
@@ -88,6 +89,8 @@ def bench(name, accel, refine=True, say=print, scheme="upwind", only=None):
     solver = dataclasses.replace(p.solver, couette_scheme=scheme)
     p = start_up(dataclasses.replace(p, solver=solver), accel)
     g = jbopt.auto_grid(p)
+    if rows is not None:  # the automatic rings on uniform rows (a θ check at lower cost)
+        g = dataclasses.replace(g, axial=rows, refine_axial=None)
     grids = {"auto": g}
     if refine and only != "y":
         grids["theta x2"] = g.refined(theta=2, y=1)
@@ -137,12 +140,15 @@ def main(argv=None):
     ap.add_argument("--only", choices=["theta", "y"], help="one refinement only")
     ap.add_argument("--scheme", default="upwind", choices=["upwind", "limited"],
                     help="[solver] couette_scheme of every run (the automatic grid follows it)")
+    ap.add_argument("--rows", type=int, help="the automatic rings on this many uniform rows "
+                    "(the θ error is the same on both grids of a θ×2 pair)")
     args = ap.parse_args(argv)
     rows = []
     for name in args.bearings:
         for accel in args.accel:
             rows.append((name, accel, bench(name, accel, not args.no_refine,
-                                            scheme=args.scheme, only=args.only)))
+                                            scheme=args.scheme, only=args.only,
+                                            rows=args.rows)))
             sys.stdout.flush()
     print(table(rows))
 

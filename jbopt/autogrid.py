@@ -28,10 +28,19 @@ rotation (docs/conventions.md). The choice (docs/convergence.md, "The automatic 
   rig-type bearings' row doublings and the heavy bearing's row ladder; see
   :data:`ERROR_MODEL`. It is an empirical fit, not a theory: the benchmark
   (benchmarks/bench_autogrid.py) checks it on the bundled problems.
+* **a fast start.** Far above the quasi-static lift-off the shaft lifts off after a nearly fixed
+  rotation (docs/optimise.md), and there a start errs more in θ than the fitted C_θ: both θ
+  laws' C_θ are multiplied by the :func:`ramp_factor` max(1, K_r·sqrt(r)), r the fastest
+  start's squeeze-limited lift-off sqrt(2·a·φ_lift) against Vogelpohl's quasi-static one
+  (a = :func:`fastest_acceleration`: the drive's full torque from rest, or the cycle's own
+  start if faster), so that one grid serves every start the drive allows, the optimiser's
+  fastest included. 1 on the heavy, thin-oil bearing; 1.5 on the rig; 2.6-3 on a light load
+  or thick oil.
 * **θ.** Rings of Δθ_f such that e_θ ≤ :data:`TARGET_THETA` within the window the thinnest gap
   sweeps before lift-off (:func:`theta_window`: from the resting contact arc's leading edge
   to the short-bearing attitude angle at the film where the asperity contact ends), growing
-  by 1.2 per ring outside it up to :data:`COARSEST_RING`; the ring count follows.
+  by 1.2 per ring outside it up to :data:`COARSEST_RING` divided by the ramp factor; the ring
+  count follows.
 * **y.** Rows graded towards both edges (growth 1.5), the edge row such that the edge term
   e_y,edge ≤ :data:`TARGET_Y_EDGE`, every row at most the middle row Δy_m of
   e_y,mid ≤ :data:`TARGET_Y_MIDDLE` (B/7.9 for S ≥ S_m, B/13.7 at S_min: the rig-type
@@ -60,7 +69,8 @@ import numpy as np
 from jbopt.roots import brentq  # not scipy.optimize's: 0.2-0.5 s of import (jbopt/roots.py)
 
 __all__ = ["GridWarning", "auto_grid", "resolve_grid", "on_grid", "grid_call", "sommerfeld",
-           "predicted_errors", "supply_mismatches", "ERROR_MODEL", "theta_window"]
+           "predicted_errors", "supply_mismatches", "ERROR_MODEL", "theta_window", "ramp_factor",
+           "lift_off_ratio", "quasi_static_lift_off", "fastest_acceleration"]
 
 
 class GridWarning(UserWarning):
@@ -97,7 +107,13 @@ class GridWarning(UserWarning):
 #: interpolated). S below S_min = 0.0144 (the heaviest bearing measured) is taken as S_min in
 #: both terms: the laws are not extrapolated (below it the edge rows would shrink without a
 #: bound).
-ERROR_MODEL = {"theta": {"upwind": (0.9, 1.0), "limited": (3.0, 1.5)},
+#: Ramp factor K_r (the θ laws' C times max(1, K_r·sqrt(r)), r the fastest start's
+#: squeeze-limited over quasi-static lift-off, :func:`lift_off_ratio`): the 1800 rad/s² starts'
+#: θ error made inside the window (the "window" halvings, docs/convergence.md) is C = 1.3 on the
+#: rig (r = 8.4) and 2.3 on 30 mPa s (r = 26.5): 0.45·sqrt(r) for both, i.e. 0.5·sqrt(r) of the
+#: fitted 0.9; 0.8 at 0.5 kN (r = 25: conservative there), 0.9 on the heavy bearing (r = 1:
+#: the fitted law).
+ERROR_MODEL = {"theta": {"upwind": (0.9, 1.0), "limited": (3.0, 1.5)}, "K_r": 0.5,
                "C_y": 0.013 * 0.0144 ** 2 / (0.385e-3 / 11.07842e-3) ** 1.6, "q": 1.6,
                "b": 2.0, "S_min": 0.0144, "C_m": 0.1, "S_m": 0.13}
 #: error shares of the 1 % target: θ and y (they add, in the worst case); y's share split
@@ -110,8 +126,17 @@ WARN_ERROR = 0.075
 #: the resting contact arc (on the rig 2.2 cells were 3-27 % off; 48 graded rings, 8.3 across,
 #: measured 7.6 % high at 628 rad/s²)
 WARN_THETA = ERROR_MODEL["theta"]["upwind"][0] / 4.0
-#: the coarsest ring of an automatic grid [rad] (away from the contact: the hydrodynamic film)
+#: the coarsest ring of an automatic grid [rad] (away from the contact: the hydrodynamic film),
+#: divided by the start's ramp_factor on rough surfaces (the 0.5 kN rig's fast start erred about
+#: 0.7 % in rings of 6°, 0.14 % in 3°, docs/convergence.md: the factor's error outside the
+#: window too)
 COARSEST_RING = math.radians(6.0)
+#: the rotation from rest to a squeeze-limited lift-off [rad] (the rig: 1.04-1.13 over 16x in
+#: acceleration and 4x in load and viscosity, docs/optimise.md)
+LIFT_OFF_ROTATION = 1.1
+#: Vogelpohl's constant C_V of the 1 % lift-off [1/m], n = W/(C_V·η·V) (the model's own on the
+#: rig, the heavy and the light bearing: 5.9e9, 8.6e9, 4.4e9; docs/optimise.md)
+VOGELPOHL_CONSTANT = 6e9
 #: the film h_min = LIFT_OFF_FILM·σ at which the thinnest gap has swept its arc: the asperity
 #: contact ends there (jbopt.laws.contact.GT_CUTOFF)
 LIFT_OFF_FILM = 5.0
@@ -179,26 +204,74 @@ def _tilt_row(problem) -> float:
     return 0.5 * sigma / math.tan(abs(tilt.angle))
 
 
-def _theta_laws(problem) -> list[tuple[float, float]]:
+def quasi_static_lift_off(problem) -> float:
+    """ω_qs [rad/s]: Vogelpohl's transition speed n = W/(C_V·η·V), V = πD²B/4, with the
+    model's own constant at its 1 % lift-off (:data:`VOGELPOHL_CONSTANT`; docs/optimise.md,
+    "Against Vogelpohl")."""
+    b = problem.bearing
+    volume = math.pi * b.diameter ** 2 * b.width / 4
+    eta = problem.lubricant.dynamic_viscosity()
+    return 2 * math.pi * problem.shaft.load / (VOGELPOHL_CONSTANT * eta * volume)
+
+
+def fastest_acceleration(problem) -> float:
+    """The largest start-up acceleration [rad/s²] the problem's runs can ask for: its drive's
+    (T_max − μWR)/J at full torque from rest (what the optimiser's fastest ramp does; a power
+    limit acts above the base speed only) and its own cycle's start-up segments."""
+    c, J = problem.cycle, problem.shaft.polar_inertia
+    # μWR, jbopt.optimise.drive.breakaway_torque (not imported: the optimiser sits above this)
+    friction = problem.contact.boundary_friction * problem.shaft.load * problem.bearing.diameter / 2
+    accels = [0.0]
+    if math.isfinite(c.drive_torque_limit):
+        accels.append((c.drive_torque_limit - friction) / J)
+    for seg in c.profile():
+        if seg.phase != "start-up":
+            continue
+        accels.append((seg.drive_torque - friction) / J if seg.torque_driven
+                      else max(seg.accel_start, seg.accel_end))
+    return max(accels)
+
+
+def lift_off_ratio(problem) -> float:
+    """r = max(1, ω_sq/ω_qs): the squeeze-limited lift-off of the fastest start,
+    ω_sq = sqrt(2·a·φ_lift) (a = :func:`fastest_acceleration`, φ_lift =
+    :data:`LIFT_OFF_ROTATION`), against the quasi-static one (:func:`quasi_static_lift_off`).
+    1 where the mixed phase is quasi-static (a heavy, thin-oil bearing), tens on a lightly
+    loaded one started fast."""
+    w_sq = math.sqrt(2 * fastest_acceleration(problem) * LIFT_OFF_ROTATION)
+    return max(1.0, w_sq / quasi_static_lift_off(problem))
+
+
+def ramp_factor(problem) -> float:
+    """F = max(1, K_r·sqrt(r)) (:data:`ERROR_MODEL` "K_r", r = :func:`lift_off_ratio`): how many
+    times the θ error of the fitted laws a fast, squeeze-limited start makes."""
+    return max(1.0, ERROR_MODEL["K_r"] * math.sqrt(lift_off_ratio(problem)))
+
+
+def _theta_laws(problem, fast_start=True) -> list[tuple[float, float]]:
     """The (C_θ, p) laws whose smallest value is e_θ for ``[solver] couette_scheme`` (the
-    limited flux is never less accurate than the upwind one: measured on every ladder)."""
+    limited flux is never less accurate than the upwind one: measured on every ladder), each
+    C_θ times the start's :func:`ramp_factor` if ``fast_start``."""
     scheme = getattr(problem.solver, "couette_scheme", "upwind")
     laws = ERROR_MODEL["theta"]
-    return [laws["upwind"]] + ([laws[scheme]] if scheme != "upwind" else [])
+    f = ramp_factor(problem) if fast_start else 1.0
+    return [(f * c, p) for c, p in [laws["upwind"]] + ([laws[scheme]] if scheme != "upwind"
+                                                        else [])]
 
 
-def theta_error(problem, ring_in_arc: float) -> float:
-    """e_θ (fraction) of the largest ring across the resting contact arc [rad]; 0 if smooth."""
+def theta_error(problem, ring_in_arc: float, fast_start=True) -> float:
+    """e_θ (fraction) of the largest ring across the resting contact arc [rad]; 0 if smooth.
+    ``fast_start=False``: without the :func:`ramp_factor` (the coarse-grid warning's law)."""
     arc = resting_contact_arc(problem)
     if arc is None:
         return 0.0
-    return min(c * (ring_in_arc / arc) ** p for c, p in _theta_laws(problem))
+    return min(c * (ring_in_arc / arc) ** p for c, p in _theta_laws(problem, fast_start))
 
 
-def theta_ring_for(problem, target: float) -> float:
+def theta_ring_for(problem, target: float, fast_start=True) -> float:
     """The largest ring [rad] across the resting contact arc with e_θ ≤ ``target``."""
     arc = resting_contact_arc(problem)
-    return arc * max((target / c) ** (1 / p) for c, p in _theta_laws(problem))
+    return arc * max((target / c) ** (1 / p) for c, p in _theta_laws(problem, fast_start))
 
 
 def theta_window(problem) -> tuple[float, float]:
@@ -216,7 +289,7 @@ def theta_window(problem) -> tuple[float, float]:
 
 
 def predicted_errors(problem, ring_in_arc: float, edge_row: float,
-                     largest_row: float | None = None) -> tuple[float, float]:
+                     largest_row: float | None = None, fast_start=True) -> tuple[float, float]:
     """(e_θ, e_y): the error model's fractions for the largest ring across the resting contact
     arc [rad], the edge row [m] and, if given, the largest row [m] (module docstring; without
     it e_y is the edge term alone, as the coarse-grid warning uses it); e_θ = 0 for smooth
@@ -224,7 +297,7 @@ def predicted_errors(problem, ring_in_arc: float, edge_row: float,
     e_y = _edge_coefficient(problem) * (edge_row / axial_scale(problem)) ** ERROR_MODEL["q"]
     if largest_row is not None:
         e_y += _middle_coefficient(problem) * (largest_row / problem.bearing.width) ** 2
-    return theta_error(problem, ring_in_arc), e_y
+    return theta_error(problem, ring_in_arc, fast_start), e_y
 
 
 def _fitted_sommerfeld(problem) -> float:
@@ -297,7 +370,8 @@ def _choose_grid(problem):
     else:  # smooth: the hydrodynamic zone where h <= 2 h_min, around the minimum film
         zone = math.acos(max(-1.0, (2 * eps - 1) / eps))
         fine, window, centre = 2 * zone / 12, max(zone, SMOOTH_WINDOW), psi
-    fine = min(fine, COARSEST_RING)
+    coarsest = COARSEST_RING / (ramp_factor(problem) if arc is not None else 1.0)
+    fine = min(fine, coarsest)
     lo, hi = GRID_LIMITS["circumferential"]
     middle = min(largest_row_for(problem), _tilt_row(problem))
     edge = axial_scale(problem) * (TARGET_Y_EDGE / _edge_coefficient(problem)) ** (1 / m["q"])
@@ -305,7 +379,7 @@ def _choose_grid(problem):
     if isinstance(problem.elasticity, Ring):  # equal rings and rows (Fourier modes)
         return _uniform_grid(problem, 4 * math.ceil(2 * math.pi / fine / 4),
                              max(4, math.ceil(B / edge)))
-    ratio = min(MAX_SIZE_RATIO, max(1.0, COARSEST_RING / fine))
+    ratio = min(MAX_SIZE_RATIO, max(1.0, coarsest / fine))
     nc = min(hi, max(lo, _ring_count(fine, centre, window, ratio)))
     refine = GridRefine(half_width=window, size_ratio=ratio, centre=centre,
                         growth=RING_GROWTH) if ratio > 1.0 else None
@@ -581,7 +655,8 @@ def grid_warning(problem, grid=None) -> str | None:
     (jbopt.autogrid.predicted_errors): the largest ring across the resting contact arc, and the
     edge rows against the axial pressure gradient, each with the bearing's Sommerfeld number
     (a predicted error above jbopt.autogrid.WARN_THETA in θ, the former criterion of
-    :data:`MIN_CELLS_PER_CONTACT_ARC` rings across the arc on the upwind scheme, and above
+    :data:`MIN_CELLS_PER_CONTACT_ARC` rings across the arc on the upwind scheme, without the
+    ramp factor, and above
     jbopt.autogrid.WARN_ERROR in y); and
     every supply feature the grid represents at an area more than jbopt.autogrid.FEATURE_TOL
     off its own (jbopt.autogrid.supply_mismatches)."""
@@ -593,11 +668,12 @@ def grid_warning(problem, grid=None) -> str | None:
     g = FilmGrid.from_problem(problem, spec)
     local = _largest_ring_in_arc(g.ring_edges, arc) if arc is not None else 0.0
     edge = float(min(g.row_dy[0], g.row_dy[-1]))
-    e_t, e_y = predicted_errors(problem, local, edge)
+    # θ: the former criterion, without the ramp factor (what "much coarser" was measured on)
+    e_t, e_y = predicted_errors(problem, local, edge, fast_start=False)
     why = []
     if e_t > WARN_THETA:
         cells = arc / local
-        need = theta_ring_for(problem, WARN_THETA)
+        need = theta_ring_for(problem, WARN_THETA, fast_start=False)
         fix = (f">= {math.ceil(2 * math.pi / need)} cells around" if g.uniform_rings else
                f"rings <= {math.degrees(need):.2g} deg there, now {math.degrees(local):.2g} deg")
         why.append(f"{cells:.1f} circumferential cells across the resting contact arc "

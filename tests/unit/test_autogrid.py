@@ -277,8 +277,47 @@ def test_theta_error_is_first_order_upwind_and_limited_never_worse(rig):
             2 * autogrid.theta_error(up, 0.5 * x * arc), rel=1e-12)
         assert autogrid.theta_error(lim, x * arc) <= autogrid.theta_error(up, x * arc)
     assert jbopt.auto_grid(lim).circumferential < jbopt.auto_grid(up).circumferential
-    # the warning's θ criterion is the former one on the upwind scheme: 4 rings across the arc
-    assert autogrid.theta_error(up, arc / 4) == pytest.approx(autogrid.WARN_THETA)
+    # the warning's θ criterion is the former one on the upwind scheme: 4 rings across the arc,
+    # without the ramp factor (the rig's 10 N m drive: 1.48, which the automatic grid uses)
+    assert autogrid.theta_error(up, arc / 4, fast_start=False) == pytest.approx(
+        autogrid.WARN_THETA)
+    assert autogrid.ramp_factor(up) == pytest.approx(1.48, abs=0.01)
+    assert autogrid.theta_error(up, arc / 4) == pytest.approx(
+        autogrid.WARN_THETA * autogrid.ramp_factor(up))
+
+
+def test_ramp_factor_follows_the_fastest_start_the_drive_or_the_cycle_allows(rig):
+    """The ramp factor (docs/convergence.md): 1 where the mixed phase is quasi-static (the heavy
+    bearing) or the drive is slow, growing with the drive's torque, and the cycle's own start
+    counts when it is faster than the drive's full torque (a prescribed ramp)."""
+    heavy = _bundled("heavy_thin_oil.toml")
+    assert autogrid.lift_off_ratio(heavy) == 1.0 and autogrid.ramp_factor(heavy) == 1.0
+    mu_wr = 0.02 * 2000.0 * 0.024  # the rig's μWR [N m]
+    factors = []
+    for T in (1.2 * mu_wr, 3.0, 10.0, 40.0):
+        p = with_value(rig, "cycle.drive_torque_limit", T)
+        slow = p.with_segments([Segment(20.0, 314.159 / 20), Segment(0.05, 0.0)])
+        # a = (T − μWR)/J: the drive's full torque from rest (the cycle's 15.7 rad/s² is slower)
+        assert autogrid.fastest_acceleration(slow) == pytest.approx((T - mu_wr) / 5e-3)
+        factors.append(autogrid.ramp_factor(slow))
+    assert factors[0] == 1.0 and factors == sorted(factors) and factors[-1] > 2.0
+    fast = with_value(rig, "cycle.drive_torque_limit", 3.0).with_segments(
+        [Segment(0.05, 6283.0), Segment(0.05, 0.0)])
+    assert autogrid.fastest_acceleration(fast) == 6283.0
+    assert jbopt.auto_grid(fast).circumferential > jbopt.auto_grid(
+        with_value(rig, "cycle.drive_torque_limit", 3.0)).circumferential
+
+
+def test_vogelpohl_estimate_of_the_quasi_static_lift_off(rig):
+    """Vogelpohl's n = W/(C_V·η·V) with the model's own constant: on the rig the steady states'
+    1 % lift-off (jbopt.stribeck on the rig's own 48x4, docs/optimise.md: 70.16 rpm) is
+    within 3 %: C_V = 6e9 1/m against the rig's 5.9e9. W/η is the law's form: exact."""
+    w = autogrid.quasi_static_lift_off(rig) * 30 / math.pi
+    assert w == pytest.approx(70.16, rel=0.03)
+    eta = rig.lubricant.dynamic_viscosity()
+    double = with_value(with_value(rig, "shaft.load", 4000.0), "lubricant.viscosity", 2 * eta)
+    assert autogrid.quasi_static_lift_off(double) == pytest.approx(
+        autogrid.quasi_static_lift_off(rig), rel=1e-12)
 
 
 def test_aligned_supply_edges_are_cell_edges(rig):
@@ -406,12 +445,33 @@ def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
 @pytest.mark.slow
 def test_rig_auto_grid_within_target_of_its_refinements(rig):
     """problems/testrig.toml, 157 rad/s² start-up on the limited Couette scheme (its automatic
-    grid 152x10; measured on the former 152x4: θ×2 −0.24 / −0.06 %, y×2 −0.36 / −0.02 % (wear /
-    lift-off), about 3 min CPU; passed on 152x10 on 2026-12-25 in 21 min). The former
-    second-order rule's 84x4 missed it (−1.43 % in θ)."""
+    grid 208x10 with the ramp factor, 152x10 before it; measured on the former 152x4: θ×2
+    −0.24 / −0.06 %, y×2 −0.36 / −0.02 % (wear / lift-off), about 3 min CPU; passed on 152x10
+    on 2026-12-25 in 21 min; not run on 208x10). The former second-order rule's 84x4 missed it
+    (−1.43 % in θ)."""
     changes = _refinement_changes(rig, 157.0, scheme="limited")
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE), (name, d)
+
+
+@pytest.mark.slow
+def test_fast_start_auto_rings_within_target_of_their_refinement(rig):
+    """The rig on 30 mPa s, started at 1800 rad/s² (its 10 N m drive's full torque): the start
+    the θ rule missed most before the ramp factor (its 264 rings: θ×2 −0.98 %, about 2 % off).
+    The automatic rings (616 at ramp factor 2.56) on 4 uniform rows, doubled: start-up wear and
+    lift-off change by less than MAX_CHANGE_UPWIND (measured 2026-12-25: −0.32 / −0.19 %, about
+    4 min CPU; the rows are checked apart, docs/convergence.md)."""
+    thick = with_value(rig, "lubricant.viscosity", 30e-3)
+    p = thick.with_segments([Segment(314.159 / 1800, 1800.0), Segment(0.05, 0.0)])
+    g = dataclasses.replace(jbopt.auto_grid(p), axial=4, refine_axial=None)
+    assert autogrid.ramp_factor(p) > 2.5  # the fast, squeeze-limited start the factor is for
+
+    def outputs(grid):
+        s = jbopt.simulate_cycle(p, grid).summary
+        return np.array([s["wear_volume_start_up"], s["lift_off_speed"]])
+
+    d = outputs(g.refined(theta=2, y=1)) / outputs(g) - 1
+    assert np.all(np.abs(d) < MAX_CHANGE_UPWIND), d
 
 
 def test_cli_grid_auto_reads_the_problem_on_its_automatic_grid():
