@@ -64,6 +64,11 @@ def add_parser(sub):
     p.add_argument("--sensitivity-corrector", choices=("auto", "exact"), default="auto",
                    help="IDAS's forward-sensitivity corrector: auto (the fast one, the exact "
                         "one if IDAS fails with it) or exact (default auto; docs/optimise.md)")
+    p.add_argument("--check-grid", type=grid_type, metavar="NCxNA|auto",
+                   help="after the optimum, re-simulate it, the linear and the fastest ramp on "
+                        "this grid ('auto': the automatic, converged grid; start-up: through its "
+                        "hold only) and write grid_check.json: an optimiser's grid is coarse, "
+                        "this is where its answer is checked")
     p.add_argument("--out", metavar="DIR", type=Path,
                    help="output directory (default: results/<problem name>-optimise)")
     p.add_argument("--no-plots", action="store_true", help="write optimum.json only")
@@ -200,6 +205,41 @@ def run(args, prog="jbopt optimise") -> int:
     if written is None:
         return EXIT_FAILED
     print(f"optimal cycle as a problem file: {written} (run it with: jbopt simulate {written})")
+    if args.check_grid is not None:
+        return _check_grid(problem, opt, args, out, prog)
+    return EXIT_OK
+
+
+def _check_grid(problem, opt, args, out, prog) -> int:
+    """``--check-grid``: jbopt.optimise.check_on_grid, printed and written as grid_check.json."""
+    import warnings
+
+    from jbopt.autogrid import GridWarning
+    from jbopt.cycle import CycleError
+    from jbopt.io import write_json
+    from jbopt.optimise import check_on_grid
+
+    if opt.phase == "both":
+        print(f"{prog}: warning: --check-grid checks one phase; optimise the start-up and the "
+              "stop separately to check them", file=sys.stderr)
+        return EXIT_OK
+    from jbopt.autogrid import grid_warning
+
+    msg = grid_warning(problem, args.check_grid)
+    if msg is not None:  # said once, as a line of ours (not a Python warning as well)
+        print(f"{prog}: --check-grid {msg}", file=sys.stderr)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", GridWarning)
+            check = check_on_grid(problem, opt, args.check_grid,
+                                  say=lambda m: say(args.quiet, m))
+    except CycleError as err:
+        stop_if_interrupted()
+        print(f"{prog}: error: --check-grid: {str(err).splitlines()[-1][:400]}", file=sys.stderr)
+        return EXIT_FAILED
+    print(check)
+    path = write_json(out / "grid_check.json", check.to_dict())
+    print(f"grid check written to {path}")
     return EXIT_OK
 
 

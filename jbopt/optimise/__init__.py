@@ -34,7 +34,9 @@ from jbopt.optimise.results import RampOptimum, TradeOff  # noqa: F401
 from jbopt.optimise.study import (  # noqa: F401
     OPTIMAL_RAMP_SUFFIX,
     TORQUE_ROUNDOFF,
+    GridCheck,
     baseline_cycle,
+    check_on_grid,
     compare_ramps,
     optimal_problem,
     resimulate_optimum,

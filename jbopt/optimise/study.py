@@ -1,12 +1,13 @@
 """Verification and studies of optimal ramps, all by simulate_cycle on the optimiser's grid:
 the re-simulated optimum, the linear baseline, the comparison with the fastest and hand-made
-ramps, and the trade-off of wear against ramp time and torque limit (one NLP, re-solved).
-SI units: s, N m, m³, rad/s.
+ramps, and the trade-off of wear against ramp time and torque limit (one NLP, re-solved); and
+:func:`check_on_grid`, the optimum against the linear and the fastest ramp on another grid (the
+converged one an optimiser's coarse grid stands in for). SI units: s, N m, m³, rad/s.
 """
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -253,3 +254,76 @@ def tradeoff(problem, ramp_times=(), torque_limits=(), *, segments=4, grid=None,
         torque_limit_iterations=b["it"], smallest_feasible_ramp_time=float(t_min),
         smallest_feasible_torque_limit=T_min, wall_time=time.perf_counter() - wall0,
         optima=tuple(a["optima"] + b["optima"]))
+
+
+@dataclass(frozen=True)
+class GridCheck:
+    """:func:`check_on_grid`'s answer: per ramp (``optimum``, ``linear``, ``fastest``) the phase
+    wear [m³], lift-off speed [rpm] (None without a lift-off) and CPU [s] on ``grid``, beside the
+    optimiser's own wear on its grid."""
+
+    grid: str
+    phase: str
+    rows: tuple  # (name, wear, lift_off_rpm, cpu_s, optimiser_grid_wear)
+
+    def wear(self, name) -> float:
+        return next(r[1] for r in self.rows if r[0] == name)
+
+    def to_dict(self) -> dict:
+        return {"grid": self.grid, "phase": self.phase, "ramps": {
+            r[0]: {"wear_volume": r[1], "lift_off_speed_rpm": r[2], "cpu_s": r[3],
+                   "wear_volume_on_optimiser_grid": r[4]} for r in self.rows}}
+
+    def __str__(self) -> str:
+        lin = self.wear("linear")
+        lines = [f"the {self.phase} re-simulated on {self.grid}:",
+                 f"  {'':14s} {'wear [m^3]':>11s} {'/ linear':>9s} {'lift-off [rpm]':>15s} "
+                 f"{'on the optimiser grid':>22s} {'CPU [s]':>8s}"]
+        for name, w, lo, cpu, w0 in self.rows:
+            lo_txt = "none" if lo is None else f"{lo:.1f}"
+            lines.append(f"  {name:14s} {w:11.4e} {w / lin:9.3f} {lo_txt:>15s} {w0:22.4e} "
+                         f"{cpu:8.1f}")
+        return "\n".join(lines)
+
+
+def _phase_only(segments, phase):
+    """A start-up's wear needs the start-up segments alone (the ramp and the hold, the leading
+    run of the cycle): the rest of the cycle cannot change it. Another phase needs the cycle."""
+    if phase != "start-up":
+        return tuple(segments)
+    n = next((i for i, s in enumerate(segments) if s.phase != "start-up"), len(segments))
+    return tuple(segments[:n])
+
+
+@grid_call
+def check_on_grid(problem, opt: RampOptimum, grid, model=None, say=lambda *m: None):
+    """The optimum, the linear ramp and the fastest ramp of ``opt`` re-simulated by
+    simulate_cycle on ``grid`` (e.g. "auto", the automatic, converged grid): an optimiser's grid is
+    coarse (each iteration costs tens of integrations), so what it found is checked where a
+    claim can stand. A start-up is simulated through its hold only (the rest of the cycle cannot
+    change its wear); the fastest ramp has the optimiser grid's duration (the friction after
+    lift-off, where it differs, makes no wear). Returns a :class:`GridCheck`."""
+    if opt.phase == "both":
+        raise ValueError("phase = 'both': check the start-up and the stop separately")
+    model = model or BearingModel(problem)
+    w = problem.cycle.top_speed
+    K = len(opt.durations)
+    lin = np.full(K, (w if opt.phase == "start-up" else -w) / opt.ramp_time)
+    cycles = {"optimum": (opt.segments, opt.wear_volume),
+              "linear": (cycle_segments(problem, lin, opt.phase, np.full(K, opt.ramp_time / K)),
+                         opt.baseline_wear_volume)}
+    if np.isfinite(opt.fastest_ramp_time):
+        cycles["fastest"] = (fastest_cycle_segments(problem, opt.fastest_ramp_time,
+                                                    opt.torque_limit, opt.phase, opt.ramp_time),
+                             opt.fastest_ramp_wear_volume)
+    rows = []
+    for name, (segs, w0) in cycles.items():
+        say(f"{name} on {model.grid.circumferential}x{model.grid.axial}: simulate_cycle ...")
+        t0 = time.process_time()
+        with idas_quiet(model):
+            res = simulate_cycle(problem, model=model, segments=_phase_only(segs, opt.phase))
+        s = res.summary
+        rows.append((name, phase_wear(s, opt.phase),
+                     s["lift_off_speed"] if s["lifted_off"] else None,
+                     time.process_time() - t0, float(w0)))
+    return GridCheck(grid=str(problem.grid), phase=opt.phase, rows=tuple(rows))

@@ -336,7 +336,8 @@ def optimised(tmp_path_factory):
     default would pay that attempt first)."""
     out = tmp_path_factory.mktemp("optimise")
     run = _run(["optimise", TESTRIG, "--grid", GRID, "--segments", "2", "--max-iter", "2",
-                "--sensitivity-corrector", "exact", "--out", str(out), "--quiet"])
+                "--sensitivity-corrector", "exact", "--out", str(out), "--quiet",
+                "--check-grid", GRID])
     run.dir = out
     return run
 
@@ -370,6 +371,25 @@ def test_optimise_writes_a_problem_file_that_simulate_runs_as_is(optimised, tmp_
     # the optimiser's own chain integrates the same DAE with other output times (rtol 1e-4):
     # 3e-4 .. 3e-3 apart on this rig (measured), well within 1e-2
     assert s["wear_volume_start_up"] == pytest.approx(opt["wear_volume"], rel=1e-2)
+
+
+def test_optimise_check_grid_resimulates_the_optimum_linear_and_fastest_ramps(optimised):
+    """``--check-grid`` on the optimiser's own grid: the start-up simulated through its hold
+    only gives the wear of the whole-cycle simulations the optimiser verified with (each
+    segment is its own IDAS call, so the rest of the cycle cannot change it): equal to rounding.
+    (On another grid, "auto", it is the converged answer: docs/optimise.md.)"""
+    assert optimised.code == 0, optimised.err
+    opt = _strict_json((optimised.dir / "optimum.json").read_text())
+    check = _strict_json((optimised.dir / "grid_check.json").read_text())
+    assert check["phase"] == "start-up" and check["grid"].startswith("16x4")
+    ramps = check["ramps"]
+    assert set(ramps) == {"optimum", "linear", "fastest"}
+    for name, ref in (("optimum", opt["resimulated"]["phase_wear_volume"]),
+                      ("linear", opt["baseline_wear_volume"]),
+                      ("fastest", opt["fastest_ramp_wear_volume"])):
+        assert ramps[name]["wear_volume"] == pytest.approx(ref, rel=1e-9), name
+        assert ramps[name]["lift_off_speed_rpm"] > 0
+    assert "the start-up re-simulated on 16x4" in optimised.out
 
 
 @pytest.mark.parametrize("argv, words", [
