@@ -217,6 +217,7 @@ class _Sweep:
         self.solved = {}  # ω → (u, SteadyState)
 
     def at(self, omega):
+        from jbopt.newton import NewtonError
         from jbopt.results import SteadyState
         from jbopt.steady import model_state_from_steady, solve_steady
 
@@ -224,7 +225,12 @@ class _Sweep:
         near = min(self.solved, key=lambda w: abs(math.log(w / omega)), default=None)
         guess = None if near is None else self.solved[near][0]
         t0 = time.process_time()
-        u, iters = solve_steady(m, omega, guess=guess)
+        try:
+            u, iters = solve_steady(m, omega, guess=guess)
+        except NewtonError as err:  # say at which speed, from which start, and keep the cause
+            start = "cold" if near is None else f"from the state at {near * RPM:.4g} rpm"
+            raise NewtonError(f"steady state at {omega * RPM:.4g} rpm ({start}): {err}",
+                              err.last) from err
         x = model_state_from_steady(m, u, omega)
         z = m.layout.unpack_equilibrium(u)[2]
         s = SteadyState.from_state(m, x, z, m.parameters(), omega, newton_iterations=iters,
@@ -301,7 +307,12 @@ def stribeck(problem, speeds=None, grid=None, *, n=25, threshold=LIFT_OFF_SHARE,
         model = BearingModel(problem, grid)
     sigma = problem.surfaces.combined_rms_roughness
     sweep = _Sweep(model, sigma)
-    states = [sweep.at(x) for x in w]
+    # from the top speed down: each state starts from the one above it, a continuation from the
+    # hydrodynamic film into the mixed regime. Upwards, the first solve starts cold in the
+    # contact, where Newton failed on heavy, thin-oil bearings (3 rpm: singular after 253
+    # iterations on a 10 MPa, 3 mPa·s bearing); downwards each took 13-27 iterations.
+    by_speed = {x: sweep.at(x) for x in sorted(w, reverse=True)}
+    states = [by_speed[x] for x in w]
     share = np.array([s.asperity_load_share for s in states])
     hmin = np.array([s.min_film_thickness for s in states])
     lam = hmin / sigma if sigma > 0 else np.full_like(hmin, np.inf)

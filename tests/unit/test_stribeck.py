@@ -74,6 +74,26 @@ def test_heavy_thin_oil_is_a_lever(rig):
     assert "IS a lever" in c.verdict()
 
 
+def test_heavy_bearing_sweep_reaches_the_lowest_speed():
+    """problems/heavy_thin_oil.toml on 48x8, the default 3 .. 3000 rpm: a cold Newton solve at 3
+    rpm fails there (singular after ~250 iterations), so the sweep runs from the top speed down,
+    each state from the one above (13-27 iterations each, 2 s of CPU); and a failed solve names
+    its speed (the unit of the message checked on a start that cannot converge)."""
+    from jbopt.autogrid import on_grid
+    from jbopt.newton import NewtonError
+    from jbopt.stribeck import _Sweep
+
+    heavy = on_grid(load_problem(TESTRIG.parent / "heavy_thin_oil.toml"), (48, 8))
+    c = stribeck(heavy, dynamic=False)
+    assert c.asperity_load_share[0] > 0.9 and c.asperity_load_share[-1] < LIFT_OFF_SHARE
+    assert 500 < c.quasi_static_lift_off * 30 / math.pi < 1000
+    from jbopt.model import BearingModel
+
+    sweep = _Sweep(BearingModel(heavy), heavy.surfaces.combined_rms_roughness)
+    with pytest.raises(NewtonError, match=r"steady state at 3 rpm \(cold\)"):
+        sweep.at(3 * math.pi / 30)
+
+
 def test_save_writes_the_csv_and_the_plot(curve, tmp_path):
     paths = curve.save(tmp_path)
     assert paths["png"].stat().st_size > 0
