@@ -214,7 +214,7 @@ def _check_grid(problem, opt, args, out, prog) -> int:
     """``--check-grid``: jbopt.optimise.check_on_grid, printed and written as grid_check.json."""
     import warnings
 
-    from jbopt.autogrid import GridWarning
+    from jbopt.autogrid import GridWarning, grid_warning
     from jbopt.cycle import CycleError
     from jbopt.io import write_json
     from jbopt.optimise import check_on_grid
@@ -223,8 +223,6 @@ def _check_grid(problem, opt, args, out, prog) -> int:
         print(f"{prog}: warning: --check-grid checks one phase; optimise the start-up and the "
               "stop separately to check them", file=sys.stderr)
         return EXIT_OK
-    from jbopt.autogrid import grid_warning
-
     msg = grid_warning(problem, args.check_grid)
     if msg is not None:  # said once, as a line of ours (not a Python warning as well)
         print(f"{prog}: --check-grid {msg}", file=sys.stderr)

@@ -115,8 +115,8 @@ def optimal_problem(problem, opt: RampOptimum, torque_limit=None):
     return with_segments(p, opt.segments)
 
 
-def baseline_cycle(problem, opt: RampOptimum, model=None):
-    """simulate_cycle of the linear ramp(s) of the same duration (for plots)."""
+def _linear_segments(problem, opt: RampOptimum) -> tuple:
+    """The cycle with the linear ramp(s) of the optimised ramps' durations."""
     c, w = problem.cycle, problem.cycle.top_speed
     K = len(opt.durations)
     if opt.phase == "both":
@@ -126,8 +126,12 @@ def baseline_cycle(problem, opt: RampOptimum, model=None):
     else:
         dts = np.full(K, opt.ramp_time / K)
         lin = np.full(K, (w if opt.phase == "start-up" else -w) / opt.ramp_time)
-    return simulate_cycle(problem, model=model,
-                          segments=cycle_segments(problem, lin, opt.phase, dts),
+    return cycle_segments(problem, lin, opt.phase, dts)
+
+
+def baseline_cycle(problem, opt: RampOptimum, model=None):
+    """simulate_cycle of the linear ramp(s) of the same duration (for plots)."""
+    return simulate_cycle(problem, model=model, segments=_linear_segments(problem, opt),
                           grid=_own_grid(problem, opt, model))
 
 
@@ -306,12 +310,8 @@ def check_on_grid(problem, opt: RampOptimum, grid, model=None, say=lambda *m: No
     if opt.phase == "both":
         raise ValueError("phase = 'both': check the start-up and the stop separately")
     model = model or BearingModel(problem)
-    w = problem.cycle.top_speed
-    K = len(opt.durations)
-    lin = np.full(K, (w if opt.phase == "start-up" else -w) / opt.ramp_time)
     cycles = {"optimum": (opt.segments, opt.wear_volume),
-              "linear": (cycle_segments(problem, lin, opt.phase, np.full(K, opt.ramp_time / K)),
-                         opt.baseline_wear_volume)}
+              "linear": (_linear_segments(problem, opt), opt.baseline_wear_volume)}
     if np.isfinite(opt.fastest_ramp_time):
         cycles["fastest"] = (fastest_cycle_segments(problem, opt.fastest_ramp_time,
                                                     opt.torque_limit, opt.phase, opt.ramp_time),
