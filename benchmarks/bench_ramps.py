@@ -61,13 +61,12 @@ def fastest_start(problem, torque_limit):
     torque after lift-off (where the wear is nil), so the start ends a little off top speed and
     the hold brings it there."""
     from jbopt.model import BearingModel
-    from jbopt.optimise.cycles import fastest_cycle_segments
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", jbopt.GridWarning)
         fr = fastest_ramp(BearingModel(problem, (48, 8)), torque_limit)
-    segs = fastest_cycle_segments(problem, fr.duration, torque_limit, "start-up", fr.duration)
-    return tuple(s for s in segs if s.torque_driven and s.phase == "start-up")
+    # the start-up piece of jbopt.optimise.cycles.fastest_cycle_segments
+    return (Segment(fr.duration, drive_torque=torque_limit, torque_driven=True),)
 
 
 def optimum_start(path):
@@ -119,8 +118,9 @@ def run(problem, grid, name, ramp, length):
         warnings.simplefilter("ignore", jbopt.GridWarning)
         res = jbopt.simulate_cycle(p, grid)
     s = res.summary
-    sel = res.t <= sum(seg.duration for seg in ramp) + 1e-12
-    return dict(ramp=name, grid=str(grid), ramp_duration=sum(seg.duration for seg in ramp),
+    duration = sum(seg.duration for seg in ramp)
+    sel = res.t <= duration + 1e-12
+    return dict(ramp=name, grid=str(grid), ramp_duration=duration,
                 wear=s["wear_volume_start_up"], lift_off_rpm=s["lift_off_speed"],
                 lifted_off=bool(s["lifted_off"]),
                 peak_drive_torque=float(np.max(np.abs(res.drive_torque[sel]))),
