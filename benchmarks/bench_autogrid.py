@@ -55,6 +55,8 @@ def _hole(p):
 BEARINGS = {
     "rig": ("problems/testrig.toml (2 kN, 10 mPa s, L/D 1/3)", _rig),
     "light": ("the rig at 0.5 kN", lambda: with_value(_rig(), "shaft.load", 500.0)),
+    "vlight": ("the rig at 0.2 kN (lift-off ratio 90: beyond the ramp factor's fit)",
+               lambda: with_value(_rig(), "shaft.load", 200.0)),
     "thick": ("the rig on 30 mPa s", lambda: with_value(_rig(), "lubricant.viscosity", 30e-3)),
     "tilted": ("problems/testrig_tilted.toml",
                lambda: jbopt.load_problem(ROOT / "problems" / "testrig_tilted.toml")),

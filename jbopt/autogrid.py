@@ -112,8 +112,11 @@ class GridWarning(UserWarning):
 #: θ error made inside the window (the "window" halvings, docs/convergence.md) is C = 1.3 on the
 #: rig (r = 8.4) and 2.3 on 30 mPa s (r = 26.5): 0.45·sqrt(r) for both, i.e. 0.5·sqrt(r) of the
 #: fitted 0.9; 0.8 at 0.5 kN (r = 25: conservative there), 0.9 on the heavy bearing (r = 1:
-#: the fitted law).
+#: the fitted law). r_max: r is taken as at most 26.5, the largest measured (30 mPa s); the
+#: sqrt(r) growth is not seen beyond (0.5 kN: C = 0.8), and extrapolated it sent light bearings
+#: on viscous oil (r = 10^2 … 10^4, F up to 78) to the 2048-ring limit (docs/convergence.md).
 ERROR_MODEL = {"theta": {"upwind": (0.9, 1.0), "limited": (3.0, 1.5)}, "K_r": 0.5,
+               "r_max": 26.5,
                "C_y": 0.013 * 0.0144 ** 2 / (0.385e-3 / 11.07842e-3) ** 1.6, "q": 1.6,
                "b": 2.0, "S_min": 0.0144, "C_m": 0.1, "S_m": 0.13}
 #: error shares of the 1 % target: θ and y (they add, in the worst case); y's share split
@@ -243,9 +246,11 @@ def lift_off_ratio(problem) -> float:
 
 
 def ramp_factor(problem) -> float:
-    """F = max(1, K_r·sqrt(r)) (:data:`ERROR_MODEL` "K_r", r = :func:`lift_off_ratio`): how many
-    times the θ error of the fitted laws a fast, squeeze-limited start makes."""
-    return max(1.0, ERROR_MODEL["K_r"] * math.sqrt(lift_off_ratio(problem)))
+    """F = max(1, K_r·sqrt(min(r, r_max))) (:data:`ERROR_MODEL` "K_r" and "r_max", r =
+    :func:`lift_off_ratio`): how many times the θ error of the fitted laws a fast,
+    squeeze-limited start makes; not extrapolated beyond the largest r measured."""
+    r = min(lift_off_ratio(problem), ERROR_MODEL["r_max"])
+    return max(1.0, ERROR_MODEL["K_r"] * math.sqrt(r))
 
 
 def _theta_laws(problem, fast_start=True) -> list[tuple[float, float]]:

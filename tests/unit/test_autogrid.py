@@ -301,6 +301,13 @@ def test_ramp_factor_follows_the_fastest_start_the_drive_or_the_cycle_allows(rig
         assert autogrid.fastest_acceleration(slow) == pytest.approx((T - mu_wr) / 5e-3)
         factors.append(autogrid.ramp_factor(slow))
     assert factors[0] == 1.0 and factors == sorted(factors) and factors[-1] > 2.0
+    # not extrapolated beyond the largest lift-off ratio measured: a light bearing on viscous
+    # oil (r ≈ 3000 here) gets the factor of r_max, not 0.5·sqrt(3000) = 27
+    light = with_value(with_value(rig, "shaft.load", 100.0), "lubricant.viscosity", 0.2)
+    assert autogrid.lift_off_ratio(light) > 100 * autogrid.ERROR_MODEL["r_max"]
+    assert autogrid.ramp_factor(light) == pytest.approx(
+        autogrid.ERROR_MODEL["K_r"] * math.sqrt(autogrid.ERROR_MODEL["r_max"]), rel=1e-12)
+    assert jbopt.auto_grid(light).circumferential < 1024
     fast = with_value(rig, "cycle.drive_torque_limit", 3.0).with_segments(
         [Segment(0.05, 6283.0), Segment(0.05, 0.0)])
     assert autogrid.fastest_acceleration(fast) == 6283.0
