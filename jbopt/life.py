@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["RAMPS", "LIFE_FILE", "LIFE_PLOT", "LIFE_UNITS", "LifeResult", "life", "run_ramp",
-           "ramp_segments"]
+           "ramp_segments", "life_grid_problem"]
 
 RAMPS = ("linear", "fastest", "slow", "optimal", "schedule")
 LIFE_FILE, LIFE_PLOT, FINGERPRINT_FILE = "life.csv", "life.png", "life.json"
@@ -198,13 +198,11 @@ def run_ramp(problem_doc: dict, grid, ramp: str, settings: dict, out: str) -> di
 # the result
 # ----------------------------------------------------------------------------------------------
 def _parse(column, text):
-    if column in _TEXT:
-        return text or None if column == "end_criterion" else text
-    if text == "":
-        return None
-    if column in _BOOLS:
-        return text == "true"
-    return float(text)
+    from jbopt.studies import parse_cell
+
+    if column == "end_criterion":
+        return text or None
+    return parse_cell(text, column in _TEXT, column in _BOOLS)
 
 
 def _curve(out: Path, ramp: str):
@@ -332,8 +330,9 @@ def life(problem, limit_depth: float, ramps=("linear", "fastest", "slow"), grid=
          plots: bool = True, progress: bool = False) -> LifeResult:
     """Cycles to the wear depth ``limit_depth`` [m] for each start-up ramp of ``ramps``
     (RAMPS; module docstring), each grown by :func:`jbopt.wear.grow_wear` on ``grid`` (default
-    the problem's) for at most ``cycles``, the ramps in parallel on Dask (``workers`` local
-    processes, or the cluster at ``scheduler``). ``out`` (default: a temporary directory,
+    the problem's; "auto", a Grid or (nc, na) as in every call, one grid for every ramp) for
+    at most ``cycles``, the ramps in parallel on Dask (``workers`` local processes, or the
+    cluster at ``scheduler``). ``out`` (default: a temporary directory,
     removed after) receives life.csv, units.json, life.png and each ramp's resumable wear run;
     ramps already in its life.csv are not run again. ``block_fraction``, ``max_block``: the wear
     blocks' (grow_wear's defaults); ``segments``, ``torque_limit`` [N m] (default the problem's
@@ -355,14 +354,13 @@ def life(problem, limit_depth: float, ramps=("linear", "fastest", "slow"), grid=
     settings = _settings(limit_depth, cycles, BLOCK_FRACTION if block_fraction is None
                          else block_fraction, max_block, segments, torque_limit, slow_ramp_time,
                          schedule, ipopt_options, until_min_film, until_friction_rise)
-    grid = None if grid is None else (int(grid[0]), int(grid[1]))
-    if grid is not None:
-        problem = problem.with_grid(*grid)  # checks the grid before any case
+    problem = life_grid_problem(problem, grid, torque_limit)  # checks the grid before any case
+    grid = None  # in the problem (and its document) from here on
     doc = problem_to_dict(problem)
     with tempfile.TemporaryDirectory(prefix="jbopt-life-") as tmp:
         where = Path(tmp) if out is None else Path(out)
         fingerprint = {"problem": hashlib.sha1(_canonical(doc).encode()).hexdigest(),
-                       "grid": list(grid) if grid else None, "settings": settings}
+                       "grid": None, "settings": settings}  # the grid is in the problem
         where.mkdir(parents=True, exist_ok=True)
         _check_fingerprint(where, fingerprint)
         store = ResultStore(where, ["case_id", *LIFE_UNITS], None, name=LIFE_FILE,
@@ -380,6 +378,27 @@ def life(problem, limit_depth: float, ramps=("linear", "fastest", "slow"), grid=
 
             plot_life(result, where / LIFE_PLOT)
     return result
+
+
+def life_grid_problem(problem, grid, torque_limit=None):
+    """``problem`` on ``grid`` (None: its own; "auto", a Grid or (nc, na), as every grid=
+    argument), written out (``auto`` false): every ramp's cycle on the same cells, where an
+    automatic grid re-chosen for each ramp's cycle would follow that ramp's start. An automatic
+    grid is sized for the fastest start of the run (the larger of the problem's and
+    ``torque_limit``). One GridWarning if the grid is much coarser than converged."""
+    import warnings
+
+    from jbopt.autogrid import GridWarning, grid_warning, resolve_grid
+
+    c = problem.cycle
+    sizing = problem if torque_limit is None or torque_limit <= c.drive_torque_limit else \
+        replace(problem, cycle=replace(c, drive_torque_limit=torque_limit))
+    spec = resolve_grid(sizing, grid)
+    problem = problem.with_grid(replace(spec, auto=False))
+    msg = grid_warning(problem)
+    if msg is not None:
+        warnings.warn(msg, GridWarning, stacklevel=3)
+    return problem
 
 
 def _check_fingerprint(out: Path, fingerprint: dict):

@@ -494,14 +494,21 @@ def _cell(value) -> str:
     return str(value)
 
 
-def _parse(column: str, text: str):
-    if column in _TEXT or column not in OUTPUT_UNITS:
+def parse_cell(text: str, as_text: bool = False, as_bool: bool = False):
+    """A cell of a ResultStore's CSV back to its value (the inverse of how rows are written):
+    ``as_text`` columns as written, else an empty cell None, ``as_bool`` columns "true" → True,
+    the rest floats. (jbopt.life and jbopt.fronts read their rows with it too.)"""
+    if as_text:
         return text
     if text == "":
         return None
-    if column in _BOOLS:
+    if as_bool:
         return text == "true"
     return float(text)
+
+
+def _parse(column: str, text: str):
+    return parse_cell(text, column in _TEXT or column not in OUTPUT_UNITS, column in _BOOLS)
 
 
 class ResultStore:

@@ -87,6 +87,19 @@ def quantity_type(dimension: str, flag: str, positive: bool = True):
     return parse
 
 
+def torque_type(flag: str):
+    """A flag type reading a torque with a unit; ``10Nm`` is newton metre (pint alone reads "Nm"
+    as nanometre)."""
+    import re
+
+    def parse(text: str) -> float:
+        fixed = re.sub(r"(?<![A-Za-z])Nm\s*$", "N*m", text.strip())
+        return quantity_type("torque", flag)(fixed)
+
+    parse.__name__ = "torque"
+    return parse
+
+
 def count_type(what: str):
     """A flag type reading a whole number >= 1 of ``what`` (``10_000`` allowed)."""
     def parse(text: str) -> int:

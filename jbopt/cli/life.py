@@ -15,6 +15,7 @@ from jbopt.cli.common import (
     quantity_type,
     read_problem,
     say,
+    torque_type,
     version,
 )
 
@@ -40,12 +41,15 @@ def add_parser(sub):
     p.add_argument("--cycles", type=count_type("cycles"), metavar="MAX", default=1_000_000,
                    help="most cycles to grow per ramp (default 1000000)")
     p.add_argument("--grid", type=grid_type, metavar="NCxNA",
-                   help="film grid, circumferential x axial cells (default: the problem's [grid])")
+                   help="film grid: NCxNA (uniform) or auto (default: the problem's [grid])")
     p.add_argument("--out", metavar="DIR", type=Path,
                    help="output directory (default: results/<problem name>-life)")
     p.add_argument("--workers", type=count_type("worker processes"), metavar="N",
                    help="worker processes of the local Dask cluster (default: the machine's "
                         "cores, at most one per ramp)")
+    p.add_argument("--torque-limit", type=torque_type("--torque-limit"), metavar="TORQUE",
+                   help="drive torque limit of the fastest and optimised ramps, with a unit, "
+                        "e.g. 20Nm (default: the problem's cycle.drive_torque_limit)")
     p.add_argument("--segments", type=count_type("pieces"), metavar="K", default=4,
                    help="pieces of the optimised ramps (optimal, schedule; default 4)")
     p.add_argument("--no-plots", action="store_true", help="write the data files only")
@@ -56,12 +60,22 @@ def add_parser(sub):
 def run(args, prog="jbopt life") -> int:
     """Exit 0 when every ramp has a row (a failed ramp is a row with its error), 2 on a bad
     problem, flag or output directory (before any case)."""
+    import warnings
+
+    from jbopt.autogrid import GridWarning
     from jbopt.convergence import warn_grid
-    from jbopt.life import LIFE_FILE, LIFE_PLOT, life
+    from jbopt.life import LIFE_FILE, LIFE_PLOT, life, life_grid_problem
     from jbopt.studies import StudyError
 
-    problem = read_problem(args.problem, prog, args.grid)
+    problem = read_problem(args.problem, prog)
     if problem is None:
+        return EXIT_USAGE
+    try:  # the grid of every ramp (an automatic one sized for --torque-limit's fastest start)
+        with warnings.catch_warnings():  # said below, in one line
+            warnings.simplefilter("ignore", GridWarning)
+            problem = life_grid_problem(problem, args.grid, args.torque_limit)
+    except ValueError as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     out = args.out if args.out is not None else Path("results") / f"{problem.name}-life"
     if not make_out_dir(out, prog):
@@ -75,10 +89,13 @@ def run(args, prog="jbopt life") -> int:
         f"rows written to {out / LIFE_FILE} as each ramp ends")
     sys.stdout.flush()
     try:
-        result = life(problem, args.limit_depth, ramps=args.ramps, grid=args.grid,
-                      cycles=args.cycles, workers=args.workers, out=out,
-                      segments=args.segments, plots=not args.no_plots,
-                      progress=not args.quiet)
+        with warnings.catch_warnings():  # said above, in one line
+            warnings.simplefilter("ignore", GridWarning)
+            result = life(problem, args.limit_depth, ramps=args.ramps,
+                          cycles=args.cycles, workers=args.workers, out=out,
+                          segments=args.segments, torque_limit=args.torque_limit,
+                          plots=not args.no_plots,
+                          progress=not args.quiet)
     except (StudyError, ValueError) as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
         return EXIT_USAGE

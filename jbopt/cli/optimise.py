@@ -18,20 +18,10 @@ from jbopt.cli.common import (
     read_problem,
     say,
     stop_if_interrupted,
+    torque_type,
     version,
     write_in_order,
 )
-
-
-def _torque_type(text: str) -> float:
-    """``--torque-limit 10Nm``: "Nm" is read as newton metre (pint alone reads it as nanometre)."""
-    import re
-
-    fixed = re.sub(r"(?<![A-Za-z])Nm\s*$", "N*m", text.strip())
-    return quantity_type("torque", "--torque-limit")(fixed)
-
-
-_torque_type.__name__ = "torque"
 
 
 def add_parser(sub):
@@ -46,7 +36,7 @@ def add_parser(sub):
     p.add_argument("problem", metavar="PROBLEM", help="problem file (TOML, docs/problem-format.md)")
     p.add_argument("--segments", type=count_type("segments"), default=8, metavar="K",
                    help="pieces of the ramp, each of constant drive torque (default 8)")
-    p.add_argument("--torque-limit", type=_torque_type,
+    p.add_argument("--torque-limit", type=torque_type("--torque-limit"),
                    metavar="TORQUE", help="drive torque limit with a unit, e.g. 10Nm "
                                           "(default: the problem's cycle.drive_torque_limit)")
     p.add_argument("--ramp-time", type=quantity_type("time", "--ramp-time"), metavar="TIME",

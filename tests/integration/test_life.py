@@ -286,3 +286,45 @@ def test_cli_life(to_limit, tmp_path, capsys):
     assert row[1] == "linear" and float(row[3]) == to_limit.cycles_to_limit
     assert main(["life", str(TESTRIG), "--limit-depth", "0um", "--out", str(out)]) == 2
     assert main(["life", str(TESTRIG), "--limit-depth", "1um", "--ramps", "quick"]) == 2
+
+
+def test_life_takes_every_grid_argument_and_freezes_it():
+    """grid= as in every call (None, "auto", a Grid, (nc, na), "NCxNA"), written out so that
+    every ramp's cycle runs on the same cells: an automatic grid re-chosen per ramp would follow
+    each ramp's start (jbopt.autogrid.fastest_acceleration reads the cycle). A stronger drive
+    than the problem's gets the finer rings of its faster start."""
+    from jbopt.life import life_grid_problem
+
+    base = jbopt.load_problem(TESTRIG)
+    own = jbopt.auto_grid(base)
+    for grid in ("auto", jbopt.Grid(auto=True)):
+        g = life_grid_problem(base, grid).grid
+        assert (g.circumferential, g.axial, g.auto) == (own.circumferential, own.axial, False)
+    assert life_grid_problem(base, "auto", torque_limit=40.0).grid.circumferential > \
+        own.circumferential
+    for grid in ((16, 4), "16x4", jbopt.Grid(16, 4)):
+        with pytest.warns(jbopt.GridWarning):
+            assert life_grid_problem(base, grid).grid == jbopt.Grid(16, 4)
+    assert life_grid_problem(base, None).grid == base.grid  # the rig's own graded grid
+
+
+def test_cli_life_torque_limit_reaches_the_fastest_ramp(rig, tmp_path, capsys):
+    """--torque-limit is the drive of the fastest ramp: the command's row is jbopt.life's with
+    torque_limit= (and not the problem's 10 N m drive's); a torque that is not positive is
+    refused before any case."""
+    from jbopt.cli import main
+
+    out = tmp_path / "life"
+    assert main(["life", str(TESTRIG), "--limit-depth", "0.05um", "--grid", "16x4", "--ramps",
+                 "fastest", "--torque-limit", "20Nm", "--workers", "1", "--out", str(out),
+                 "--quiet", "--no-plots"]) == 0
+    row = dict(zip(*[line.split(",") for line in (out / LIFE_FILE).read_text().splitlines()]))
+    strong = jbopt.life(rig, LIMIT, ramps=["fastest"], cycles=MAX_CYCLES, workers=1,
+                        torque_limit=20.0)
+    own = jbopt.life(rig, LIMIT, ramps=["fastest"], cycles=MAX_CYCLES, workers=1)
+    assert float(row["first_start_wear"]) == strong.row("fastest")["first_start_wear"]
+    assert strong.row("fastest")["first_start_wear"] != own.row("fastest")["first_start_wear"]
+    capsys.readouterr()
+    assert main(["life", str(TESTRIG), "--limit-depth", "1um", "--torque-limit=-2Nm",
+                 "--out", str(tmp_path / "bad")]) == 2
+    assert "--torque-limit" in capsys.readouterr().err and not (tmp_path / "bad").exists()
