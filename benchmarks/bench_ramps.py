@@ -22,7 +22,8 @@ jbopt.optimise.hand_made_ramps, ``optimum`` (the start-up pieces of an ``optimal
 written by ``jbopt optimise``), ``front`` (the fastest start at each --torque-limits) and
 ``power`` (the fastest start at the problem's torque limit under each --power-limits: constant
 torque to the base speed P/T_max, then constant power) and ``linears`` (linear ramps of each
---ramp-times).
+--ramp-times). The fronts (``front``, ``power``, ``linears``) are also a command of their own,
+``jbopt front`` (jbopt.fronts, on Dask, resumable), which this script shares its simulation with.
 """
 from __future__ import annotations
 
@@ -31,7 +32,6 @@ import dataclasses
 import json
 import sys
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -40,33 +40,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import jbopt  # noqa: E402
-from jbopt.optimise.drive import fastest_ramp, hand_made_ramps  # noqa: E402
+from jbopt.autogrid import on_grid  # noqa: E402
+from jbopt.fronts import TAIL, fastest_start, start_up_row  # noqa: E402
+from jbopt.optimise.drive import hand_made_ramps  # noqa: E402
 from jbopt.problem import Problem  # noqa: E402
 from jbopt.profile import Segment  # noqa: E402
 
 SLOW = 157.0  # rad/s²: 2 s to 3000 rpm (notebook 04's slow start)
-TAIL = 0.05   # s at top speed after the common length
-
-
-def padded(ramp, length):
-    """The start-up ``ramp`` (Segments) followed by a hold at top speed to ``length`` + TAIL."""
-    t = sum(s.duration for s in ramp)
-    return (*ramp, Segment(max(length - t, 0.0) + TAIL, 0.0, phase="start-up"))
-
-
-def fastest_start(problem, torque_limit):
-    """Full torque to top speed as torque-driven Segments (with a power limit, the drive
-    curve's chunks). Its duration is jbopt.optimise.drive.fastest_ramp's on a 48x8 grid: it
-    takes many integrations, and the duration depends on the grid only through the friction
-    torque after lift-off (where the wear is nil), so the start ends a little off top speed and
-    the hold brings it there."""
-    from jbopt.model import BearingModel
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", jbopt.GridWarning)
-        fr = fastest_ramp(BearingModel(problem, (48, 8)), torque_limit)
-    # the start-up piece of jbopt.optimise.cycles.fastest_cycle_segments
-    return (Segment(fr.duration, drive_torque=torque_limit, torque_driven=True),)
 
 
 def optimum_start(path):
@@ -112,19 +92,14 @@ def ramps_of(problem, names, torque_limits, optimum, power_limits=(), ramp_times
 
 
 def run(problem, grid, name, ramp, length):
+    """One ramp on ``grid``, padded to ``length`` + TAIL (jbopt.fronts.start_up_row)."""
     t0 = time.process_time()
-    p = problem.with_segments(padded(ramp, length))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", jbopt.GridWarning)
-        res = jbopt.simulate_cycle(p, grid)
-    s = res.summary
-    duration = sum(seg.duration for seg in ramp)
-    sel = res.t <= duration + 1e-12
-    return dict(ramp=name, grid=str(grid), ramp_duration=duration,
-                wear=s["wear_volume_start_up"], lift_off_rpm=s["lift_off_speed"],
-                lifted_off=bool(s["lifted_off"]),
-                peak_drive_torque=float(np.max(np.abs(res.drive_torque[sel]))),
-                friction_energy=float(s["friction_energy"]),
+    row = start_up_row(on_grid(problem, grid), ramp, length + TAIL)
+    lift = row["lift_off_speed"]
+    return dict(ramp=name, grid=str(grid), ramp_duration=row["ramp_time"],
+                wear=row["start_up_wear"], lift_off_rpm=None if lift is None else lift * 30 / np.pi,
+                lifted_off=row["lifted_off"], peak_drive_torque=row["peak_drive_torque"],
+                friction_energy=row["friction_energy"],
                 cpu_s=round(time.process_time() - t0, 1))
 
 

@@ -47,6 +47,7 @@ _LAZY = {
     "tradeoff": "jbopt.optimise",
     "plot_tornado": "jbopt.plots.sensitivities",
     "StudyPlan": "jbopt.studies", "study": "jbopt.studies",
+    "FrontResult": "jbopt.fronts", "drive_front": "jbopt.fronts",
 }
 
 __all__ = [

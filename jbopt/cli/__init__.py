@@ -8,6 +8,8 @@
     jbopt wear PROBLEM --until-depth 2um [--cycles MAX]
     jbopt life PROBLEM --limit-depth DEPTH [--ramps linear fastest slow optimal schedule]
                [--grid 48x4] [--out DIR] [--workers N]
+    jbopt front PROBLEM [--torque-limits 6Nm 10Nm] [--power-limits 1kW] [--ramp-times 0.5s]
+                [--grid auto] [--out DIR] [--workers N]
     jbopt optimise PROBLEM [--segments 8] [--torque-limit 10Nm] [--ramp-time 0.5s] [--grid 32x8]
                    [--out DIR]
         (writes optimal_ramp.toml: the optimal cycle as [[cycle.segments]], for jbopt simulate)
@@ -45,7 +47,7 @@ from __future__ import annotations
 import sys
 
 #: the commands: module ``jbopt.cli.<name>`` defines ``add_parser(sub)`` and ``run(args, prog)``
-COMMANDS = ("simulate", "steady", "stribeck", "wear", "life", "optimise", "study",
+COMMANDS = ("simulate", "steady", "stribeck", "wear", "life", "front", "optimise", "study",
             "convergence")
 
 
