@@ -247,6 +247,11 @@ class FrontResult:
                 f"  {r['case_id']:18s} {r['ramp_time']:12.4g} {r['start_up_wear']:13.4e} "
                 f"{rel:>6s} {lift:>8s} {r['peak_drive_torque']:11.4g} "
                 f"{r['peak_drive_power']:10.4g} {r['friction_energy_to_top_speed']:15.4g}{flag}")
+        ok = [r for r in self.of("torque") if r["status"] == "ok"]
+        if len(ok) > 1:  # what the drive's torque buys over the front
+            gain = ok[-1]["start_up_wear"] / ok[0]["start_up_wear"]
+            lines.append(f"  {ok[0]['torque_limit']:g} -> {ok[-1]['torque_limit']:g} N m: "
+                         f"start-up wear x{gain:.3f} ({100 * (gain - 1):+.1f} %)")
         if ref is not None:
             lines.append(f"  ref: {ref['case_id']}; each start held at top speed to "
                          f"{ref['window']:.4g} s (wear and the window's friction energy in "

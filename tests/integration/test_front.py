@@ -52,6 +52,8 @@ def test_rows_files_and_order(front):
     assert "nan" not in text.lower()
     assert (front.out / FRONT_PLOT).stat().st_size > 0
     assert "torque 10 N m" in str(front) and "beyond the drive" in str(front)
+    t6, t10 = (r["start_up_wear"] for r in front.of("torque"))
+    assert f"6 -> 10 N m: start-up wear x{t10 / t6:.3f}" in str(front)
 
 
 def test_fastest_starts_obey_the_drive(rig, front):
