@@ -376,28 +376,19 @@ def drive_front(problem, torque_limits=(), power_limits=(), ramp_times=(), grid=
 
 def _run_cases(todo, doc, window, store, workers, scheduler, progress):
     """One Dask task per point, on jbopt study's cluster; each row written as its task ends."""
-    from dask.distributed import KilledWorker, as_completed
+    from jbopt.studies import run_tasks
 
-    from jbopt.studies import _client
+    def finished(point, row):
+        store.write(row)
+        if progress:
+            wear = row.get("start_up_wear")
+            print(f"front: {row['case_id']}: {row['status']}"
+                  + ("" if wear is None else f", start-up wear {wear:.4e} m^3"), flush=True)
 
-    with _client(workers, scheduler, len(todo)) as client:
-        futures = {client.submit(front_case, doc, kind, value, window, pure=False,
-                                 key=f"jbopt-front-{kind}-{value:g}-{os.urandom(4).hex()}"):
-                   (kind, value) for kind, value in todo}
-        try:
-            for fut in as_completed(futures):
-                try:
-                    row = fut.result()
-                except KilledWorker as err:
-                    kind, value = futures[fut]
-                    row = {"case_id": case_id(kind, value), "kind": kind,
-                           "status": f"error: the worker running this point died ({err})"}
-                store.write(row)
-                if progress:
-                    wear = row.get("start_up_wear")
-                    print(f"front: {row['case_id']}: {row['status']}"
-                          + ("" if wear is None else f", start-up wear {wear:.4e} m^3"),
-                          flush=True)
-        except BaseException:
-            client.cancel(list(futures))
-            raise
+    def died(point, err):
+        return {"case_id": case_id(*point), "kind": point[0],
+                "status": f"error: the worker running this point died ({err})"}
+
+    run_tasks({(kind, value): (front_case, (doc, kind, value, window),
+                               f"jbopt-front-{kind}-{value:g}") for kind, value in todo},
+              workers, scheduler, finished, died)

@@ -297,28 +297,20 @@ def _settings(limit_depth, cycles, block_fraction, max_block, segments, torque_l
 
 def _run_cases(todo, doc, grid, settings, out, store, workers, scheduler, progress):
     """One Dask task per ramp, on jbopt study's cluster; each row written as its task ends."""
-    from dask.distributed import KilledWorker, as_completed
+    from jbopt.studies import run_tasks
 
-    from jbopt.studies import _client
+    def finished(ramp, row):
+        store.write(row)
+        if progress:
+            print(f"life: {row['ramp']}: {row['status']}, cycles to limit "
+                  f"{row.get('cycles_to_limit')}", flush=True)
 
-    with _client(workers, scheduler, len(todo)) as client:
-        futures = {client.submit(run_ramp, doc, grid, ramp, settings, str(out), pure=False,
-                                 key=f"jbopt-life-{ramp}-{os.urandom(4).hex()}"): ramp
-                   for ramp in todo}
-        try:
-            for fut in as_completed(futures):
-                try:
-                    row = fut.result()
-                except KilledWorker as err:
-                    row = {"case_id": futures[fut], "ramp": futures[fut],
-                           "status": f"error: the worker running this ramp died ({err})"}
-                store.write(row)
-                if progress:
-                    print(f"life: {row['ramp']}: {row['status']}, cycles to limit "
-                          f"{row.get('cycles_to_limit')}", flush=True)
-        except BaseException:
-            client.cancel(list(futures))
-            raise
+    def died(ramp, err):
+        return {"case_id": ramp, "ramp": ramp,
+                "status": f"error: the worker running this ramp died ({err})"}
+
+    run_tasks({ramp: (run_ramp, (doc, grid, ramp, settings, str(out)), f"jbopt-life-{ramp}")
+               for ramp in todo}, workers, scheduler, finished, died)
 
 
 def life(problem, limit_depth: float, ramps=("linear", "fastest", "slow"), grid=None,

@@ -659,32 +659,50 @@ def _client(workers, scheduler, n_todo):
 def _run_cases(plan: StudyPlan, todo: list, store: ResultStore, workers, scheduler,
                progress: bool) -> int:
     """Submit one task per case; write each row as its task ends. Returns the failed count."""
-    from dask.distributed import KilledWorker, as_completed
     from tqdm import tqdm
 
-    failed = 0
-    with _client(workers, scheduler, len(todo)) as client, tqdm(
-            total=len(todo), unit="case", desc=f"study {plan.name}", disable=not progress,
-            bar_format="{l_bar}{bar}| {n}/{total} [{elapsed}<{remaining}{postfix}]",
-            postfix="0 failed") as bar:
-        futures = {client.submit(run_case, c.doc, plan.grid, c.id, c.source, pure=False,
-                                 key=f"jbopt-case-{c.id}-{os.urandom(4).hex()}"): c for c in todo}
+    failed, cases = 0, {c.id: c for c in todo}
+    with tqdm(total=len(todo), unit="case", desc=f"study {plan.name}", disable=not progress,
+              bar_format="{l_bar}{bar}| {n}/{total} [{elapsed}<{remaining}{postfix}]",
+              postfix="0 failed") as bar:
+        def finished(case_id, row):
+            nonlocal failed
+            row.update({k: cases[case_id].values[k] for k in plan.keys})
+            store.write(row)
+            failed += row["status"] != "ok"
+            bar.update(1)
+            bar.set_postfix_str(f"{failed} failed")
+
+        def died(case_id, err):  # the case kills its worker (a crash, memory)
+            return _error_row(cases[case_id], f"the worker running this case died ({err})")
+
+        run_tasks({c.id: (run_case, (c.doc, plan.grid, c.id, c.source), f"jbopt-case-{c.id}")
+                   for c in todo}, workers, scheduler, finished, died)
+    return failed
+
+
+def run_tasks(tasks: dict, workers, scheduler, finished, died) -> None:
+    """Run ``tasks`` {item: (function, args, key prefix)} as Dask tasks on :func:`_client`'s
+    cluster and call ``finished(item, row)`` with each task's row as it ends, in the order they
+    end; a task whose worker died (a crash, memory) gives the row ``died(item, error)``. An
+    exception (Ctrl-C included) cancels the tasks not yet done. The one task loop of jbopt
+    study, jbopt.life and jbopt.fronts."""
+    from dask.distributed import KilledWorker, as_completed
+
+    with _client(workers, scheduler, len(tasks)) as client:
+        futures = {client.submit(f, *args, pure=False, key=f"{key}-{os.urandom(4).hex()}"): item
+                   for item, (f, args, key) in tasks.items()}
         try:
             for fut in as_completed(futures):
-                case = futures[fut]
+                item = futures[fut]
                 try:
                     row = fut.result()
-                except KilledWorker as err:  # the case kills its worker (crash, memory)
-                    row = _error_row(case, f"the worker running this case died ({err})")
-                row.update({k: case.values[k] for k in plan.keys})
-                store.write(row)
-                failed += row["status"] != "ok"
-                bar.update(1)
-                bar.set_postfix_str(f"{failed} failed")
+                except KilledWorker as err:
+                    row = died(item, err)
+                finished(item, row)
         except BaseException:
             client.cancel(list(futures))
             raise
-    return failed
 
 
 def study(study_file_or_plan, out, workers: int | None = None, scheduler: str | None = None,

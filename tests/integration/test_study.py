@@ -326,3 +326,21 @@ def test_a_cluster_started_separately_through_scheduler(tmp_path, dask_cluster):
     assert slow[0]["lifted_off"] == "false" and slow[0]["lift_off_speed_rad_s"] == ""
     for name in ("contours.png", "stribeck.png", "breakaway.png"):
         assert (tmp_path / "out" / name).stat().st_size > 0
+
+
+def test_a_task_that_kills_its_worker_is_a_row_and_the_others_finish():
+    """jbopt.studies.run_tasks, the task loop of study, life and front: a task whose worker
+    process dies (here it exits, as on a crash or when the system kills it for memory) comes
+    back as the ``died`` row once Dask gives up on it; the other tasks' rows arrive as usual.
+    (Stdlib callables as tasks: the workers import them by name.)"""
+    import os
+
+    from jbopt.studies import run_tasks
+
+    rows = {}
+    run_tasks({"fine": (dict, ([("case_id", "fine"), ("status", "ok")],), "jbopt-test-fine"),
+               "crash": (os._exit, (3,), "jbopt-test-crash")}, 1, None,
+              lambda item, row: rows.__setitem__(item, row),
+              lambda item, err: {"case_id": item, "status": f"error: died ({err})"})
+    assert rows["fine"] == {"case_id": "fine", "status": "ok"}
+    assert rows["crash"]["status"].startswith("error: died")
