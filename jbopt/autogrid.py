@@ -500,6 +500,15 @@ def resolve_grid(problem, grid=None):
     return Grid(nc, na)
 
 
+def fixed_grid(problem, grid=None, sizing=None):
+    """``problem`` on the resolved ``grid``, written out (``auto`` false): problems derived from
+    it (another cycle, another drive) keep its cells instead of re-choosing an automatic grid,
+    so a run's cases compare. An automatic grid is chosen for ``sizing`` (default ``problem``),
+    e.g. the problem with the fastest start of the run (jbopt.life, jbopt.fronts)."""
+    spec = resolve_grid(problem if sizing is None else sizing, grid)
+    return problem.with_grid(dataclasses.replace(spec, auto=False))
+
+
 def on_grid(problem, grid=None):
     """``problem`` with ``problem.grid`` the resolved ``grid`` (the same object if unchanged)."""
     spec = resolve_grid(problem, grid)

@@ -281,7 +281,9 @@ def _points(torque_limits, power_limits, ramp_times) -> list:
 def _check_drive(problem, points):
     """Refuse, before any simulation, points no drive of the problem can run."""
     c = problem.cycle
-    mu_wr = problem.contact.boundary_friction * problem.shaft.load * problem.bearing.radius
+    from jbopt.optimise.drive import breakaway_torque
+
+    mu_wr = breakaway_torque(problem)
     for kind, v in points:
         T = v if kind == "torque" else c.drive_torque_limit
         if kind != "linear" and not T > mu_wr:
@@ -310,17 +312,11 @@ def front_problem(problem, torque_limits=(), power_limits=(), ramp_times=(), gri
 
 
 def _on_front_grid(problem, grid, points):
-    from jbopt.autogrid import auto_grid, on_grid
-    from jbopt.problem_grid import Grid
+    from jbopt.autogrid import fixed_grid
 
-    auto = (isinstance(grid, str) and grid.strip().lower() == "auto") or (
-        isinstance(grid, Grid) and grid.auto) or (grid is None and problem.grid.auto)
-    if not auto:
-        return on_grid(problem, grid)
-    # written out (auto = false): a worker re-deriving it would size it for the problem's own
+    # written out: a worker re-deriving an automatic grid would size it for the problem's own
     # drive, not for the front's fastest start
-    return problem.with_grid(dataclasses.replace(auto_grid(front_grid_problem(problem, points)),
-                                                 auto=False))
+    return fixed_grid(problem, grid, sizing=front_grid_problem(problem, points))
 
 
 def drive_front(problem, torque_limits=(), power_limits=(), ramp_times=(), grid=None, *,

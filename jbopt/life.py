@@ -380,13 +380,12 @@ def life_grid_problem(problem, grid, torque_limit=None):
     ``torque_limit``). One GridWarning if the grid is much coarser than converged."""
     import warnings
 
-    from jbopt.autogrid import GridWarning, grid_warning, resolve_grid
+    from jbopt.autogrid import GridWarning, fixed_grid, grid_warning
 
     c = problem.cycle
     sizing = problem if torque_limit is None or torque_limit <= c.drive_torque_limit else \
         replace(problem, cycle=replace(c, drive_torque_limit=torque_limit))
-    spec = resolve_grid(sizing, grid)
-    problem = problem.with_grid(replace(spec, auto=False))
+    problem = fixed_grid(problem, grid, sizing)
     msg = grid_warning(problem)
     if msg is not None:
         warnings.warn(msg, GridWarning, stacklevel=3)
