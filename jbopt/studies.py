@@ -692,17 +692,34 @@ def run_tasks(tasks: dict, workers, scheduler, finished, died) -> None:
     with _client(workers, scheduler, len(tasks)) as client:
         futures = {client.submit(f, *args, pure=False, key=f"{key}-{os.urandom(4).hex()}"): item
                    for item, (f, args, key) in tasks.items()}
+        lost = False
         try:
             for fut in as_completed(futures):
                 item = futures[fut]
                 try:
                     row = fut.result()
                 except KilledWorker as err:
-                    row = died(item, err)
+                    row, lost = died(item, err), True
                 finished(item, row)
         except BaseException:
             client.cancel(list(futures))
             raise
+        if lost:
+            _await_restarted_workers(client)
+
+
+def _await_restarted_workers(client) -> None:
+    """After a worker died, its nanny restarts it even once Dask has given up on the task;
+    closing the LocalCluster in the middle of that restart fails inside Dask ("can only join a
+    started process"). So wait until every worker is registered again; if one never comes back
+    (the timeout), closing proceeds as it would have. An external cluster is not ours to wait on."""
+    cluster = getattr(client, "cluster", None)
+    if cluster is None:
+        return
+    try:
+        client.wait_for_workers(len(cluster.worker_spec), timeout=60)
+    except TimeoutError:
+        pass
 
 
 def study(study_file_or_plan, out, workers: int | None = None, scheduler: str | None = None,
