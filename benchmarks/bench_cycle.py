@@ -5,6 +5,8 @@ Not a test: prints a table. Run from the repository root:
     python benchmarks/bench_cycle.py                 # grids 32x8, 64x16, 128x32
     python benchmarks/bench_cycle.py --grids own 32x8 64x16 --repeat 3   # own: the file's [grid]
     python benchmarks/bench_cycle.py --problems problems/testrig.toml problems/testrig_elastic.toml
+    python benchmarks/bench_cycle.py --problems problems/heavy_thin_oil.toml --grids auto \
+        --linear-solvers csparse klu     # klu: pip install -e '.[klu]' (docs/speed.md)
 
 One table row per problem and grid (rigid and elastic test rig side by side).
 
@@ -16,11 +18,14 @@ timers of the functions IDAS calls: the DAE residual ("resid. s"), its Jacobian 
 refresh ("Jacob. s"), and the rest of the cycle's CPU time ("LU+IDAS s": the LU factorisation
 and solves of each refresh, IDAS's own work, the quadratures, the rest equilibrium). A second
 table gives IDAS's counters per cycle segment (steps, Jacobian refreshes, error-test and Newton
-convergence failures).
+convergence failures). ``--linear-solvers`` runs every problem with each ``[solver]
+linear_solver``; with "klu" (SUNDIALS' IDAS and KLU, jbopt.klu) CasADi's timers do not see the
+residual and Jacobian calls, so those two columns are empty and "LU+IDAS s" is the whole CPU.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -28,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from jbopt import load_problem  # noqa: E402
+from jbopt import auto_grid, load_problem  # noqa: E402
 from jbopt.cycle import cycle_pieces, problem_segments, simulate_cycle  # noqa: E402
 from jbopt.grid import parse_grid  # noqa: E402
 from jbopt.model import BearingModel  # noqa: E402
@@ -45,7 +50,7 @@ def bench(problem, grid, repeat):
         sim = Simulator.of(model)
         for taus in {taus for seg in problem_segments(problem.cycle)
                      for _, _, taus in cycle_pieces(seg)}:
-            sim.integrator(taus, differentiable=False)
+            sim.simulation_integrator(taus)
         t_build = time.perf_counter() - t0
         t0 = time.perf_counter()
         result = simulate_cycle(problem, model=model)
@@ -71,8 +76,13 @@ def main(argv=None):
     ap.add_argument("--problems", nargs="+", default=[str(ROOT / "problems" / "testrig.toml")])
     ap.add_argument("--grids", nargs="+", default=["32x8", "64x16", "128x32"])
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--linear-solvers", nargs="+", default=None,
+                    help="run each problem with each [solver] linear_solver (csparse qr klu)")
     args = ap.parse_args(argv)
     problems = [load_problem(p) for p in args.problems]
+    if args.linear_solvers:
+        problems = [dataclasses.replace(p, solver=dataclasses.replace(p.solver, linear_solver=ls))
+                    for p in problems for ls in args.linear_solvers]
     for problem in problems:
         print(f"problem {problem.name}: rtol {problem.solver.rtol:g}, "
               f"atol {problem.solver.atol:g}, "
@@ -88,13 +98,18 @@ def main(argv=None):
     rows = []
     for text in args.grids:
         for problem in problems:
-            grid = None if text == "own" else parse_grid(text)
+            grid = (None if text == "own" else auto_grid(problem) if text == "auto"
+                    else parse_grid(text))
             r = bench(problem, grid, args.repeat)
-            rows.append((problem.name, text, r))
+            name = problem.name if not args.linear_solvers else \
+                f"{problem.name}/{problem.solver.linear_solver}"
+            rows.append((name, text, r))
             rest = r["cpu"] - r["t_res"] - r["t_jac"]  # LU, solves, IDAS, quadratures, rest state
-            print(f"{problem.name:>16} {text:>8} {r['cells']:>6} {r['build']:>8.3f} "
+            klu = problem.solver.linear_solver == "klu"  # its IDAS calls no CasADi timer
+            t_res, t_jac = ("", "") if klu else (f"{r['t_res']:.2f}", f"{r['t_jac']:.2f}")
+            print(f"{name:>16} {text:>8} {r['cells']:>6} {r['build']:>8.3f} "
                   f"{r['cycle']:>8.2f} {r['total']:>11.2f} {r['steps']:>10d} {r['res']:>9d} "
-                  f"{r['t_res']:>8.2f} {r['jacs']:>9d} {r['t_jac']:>8.2f} {rest:>9.2f} "
+                  f"{t_res:>8} {r['jacs']:>9d} {t_jac:>8} {rest:>9.2f} "
                   f"{r['steady']:>8.3f} {r['newton']:>9d} {r['wear']:>10.4g} "
                   f"{r['lift']:>12.1f} {r['eps']:>8.4f}", flush=True)
     print_segments(rows)

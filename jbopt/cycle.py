@@ -75,6 +75,15 @@ def cycle_pieces(seg: Segment) -> list[tuple[float, float, tuple]]:
     return [(a, b, taus) for a, b in zip(edges[:-1], edges[1:])]
 
 
+def _other_integrator_hint(problem) -> str:
+    """Where CasADi's IDAS failed, SUNDIALS' IDAS with KLU may not: it did on the one such
+    failure of the robustness study (docs/study.md)."""
+    if problem.solver.linear_solver == "klu":
+        return ""
+    return ('. Another integrator may get through: [solver] linear_solver = "klu" (IDAS with '
+            "KLU, pip install 'jbopt[klu]'; docs/speed.md)")
+
+
 @interrupt.watched
 @grid_call
 def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, segments=None,
@@ -100,7 +109,7 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
     if wear.shape != (model.grid.n_cells,):
         raise ValueError(f"wear_depth: shape {wear.shape}, expected ({model.grid.n_cells},)")
     for taus in {taus for seg in segments for (_, _, taus) in cycle_pieces(seg)}:
-        sim.integrator(taus, differentiable=False)  # IDAS setup (symbolic Jacobian) is build
+        sim.simulation_integrator(taus)  # IDAS setup (symbolic Jacobian) is build
     build_time = time.perf_counter() - wall0
     x, z = rest_equilibrium(model, wear_depth=wear)
     bar = reporter(progress, "cycle", total=sum(s.duration for s in segments), unit="s")
@@ -139,5 +148,6 @@ def simulate_cycle(problem, grid=None, *, model: BearingModel | None = None, seg
             f"IDAS failed in the segment starting at t = {t_f:.6g} s (speed {rpm:.6g} rpm, "
             f"eccentricity ratio {eps:.4f}, acceleration {piece.accel_start:.6g} rad/s²): "
             f"{reason}. "
-            f"The result up to t = {t_f:.6g} s is kept in the exception's .partial", result)
+            f"The result up to t = {t_f:.6g} s is kept in the exception's .partial"
+            + _other_integrator_hint(problem), result)
     return result

@@ -70,6 +70,7 @@ __all__ = [
     "DEFAULT_TEMPERATURE", "SUPPLY_KINDS",
     "GAMMA_RANGE", "GRID_LIMITS", "MAX_RELATIVE_CLEARANCE", "MAX_ROUGHNESS_TO_CLEARANCE",
     "Segment", "CycleSegment", "SEGMENT_PHASES", "SEGMENT_REVERSAL_TOL", "LINEAR_SOLVERS",
+    "CASADI_LINEAR_SOLVERS",
     "Elasticity", "ElasticModel", "Rigid", "ThinLiner", "Ring", "ComplianceFile",
     "ELASTICITY_VARIANTS",
 ]
@@ -95,8 +96,24 @@ MAX_ROUGHNESS_TO_CLEARANCE = 1.0 / 3.0
 SEGMENT_REVERSAL_TOL = 1e-3
 #: Sparse linear solvers of IDAS's Newton iterations (CasADi plugins) that integrate this DAE:
 #: csparse (sparse LU, the default) and qr (sparse QR; the same cycle to 1e-11, measured).
-#: MUMPS was tried: IDAS reports repeated corrector convergence failures with it.
-LINEAR_SOLVERS = ("csparse", "qr")
+#: MUMPS was tried: IDAS reports repeated corrector convergence failures with it. "klu": the
+#: simulations on SUNDIALS' IDAS with KLU instead (jbopt.klu, the optional pybammsolvers), the
+#: derivatives on CasADi's with csparse.
+CASADI_LINEAR_SOLVERS = ("csparse", "qr")
+LINEAR_SOLVERS = (*CASADI_LINEAR_SOLVERS, "klu")
+KLU_MIN_VERSION = (0, 14, 1)  # the solver-group interface jbopt.klu calls
+
+
+def _klu_installed() -> bool:
+    """pybammsolvers, new enough for jbopt.klu (read from its metadata: nothing is imported)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        found = version("pybammsolvers")
+    except PackageNotFoundError:
+        return False
+    parts = tuple(int(p) for p in found.split(".")[:3] if p.isdigit())
+    return parts >= KLU_MIN_VERSION
 COUETTE_SCHEMES = ("upwind", "limited")  # jbopt.reynolds.COUETTE_SCHEMES, [solver] couette_scheme
 
 TWO_PI = 2.0 * math.pi
@@ -718,7 +735,13 @@ class Solver:
                                'cavitated cell) or "full" (shear over the whole gap)')
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ProblemError("solver.linear_solver", self.linear_solver,
-                               'must be "csparse" (sparse LU) or "qr" (sparse QR)')
+                               'must be "csparse" (sparse LU), "qr" (sparse QR) or "klu" '
+                               "(IDAS with KLU for the simulations)")
+        if self.linear_solver == "klu" and not _klu_installed():
+            least = ".".join(map(str, KLU_MIN_VERSION))
+            raise ProblemError("solver.linear_solver", self.linear_solver,
+                               f"needs pybammsolvers >= {least}, the IDAS with KLU: pip "
+                               "install 'jbopt[klu]' (or use \"csparse\")")
 
 
 # ----------------------------------------------------------------------------------------------

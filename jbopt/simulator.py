@@ -115,7 +115,7 @@ class Simulator:
     def __init__(self, model):
         self.model = model
         self._integrators = {}
-        self._rest = self._steady = self._newtonian = None
+        self._rest = self._steady = self._newtonian = self._klu = None
         Simulator._of[model] = self
 
     @classmethod
@@ -140,7 +140,9 @@ class Simulator:
         return {
             "abstol": s.atol,
             "reltol": s.rtol,
-            "linear_solver": s.linear_solver,
+            # "klu" is IDAS+KLU outside CasADi, for the simulations only (simulation_integrator);
+            # the differentiable integrators keep CasADi's sparse LU
+            "linear_solver": "csparse" if s.linear_solver == "klu" else s.linear_solver,
             "max_num_steps": 200000,
             "calc_ic": False,  # z0 is consistent: rest equilibrium, then carried across calls
             "max_order": 5,
@@ -173,6 +175,22 @@ class Simulator:
                 self._integrators[key] = ca.integrator(
                     "segment", "idas", dae, 0.0, list(key[0]), opts)
         return self._integrators[key]
+
+    def simulation_integrator(self, taus):
+        """What :meth:`step` integrates with, for numbers only: the integrator on
+        ``simulation_dae`` (:meth:`integrator` with ``differentiable=False``), or with
+        ``[solver] linear_solver = "klu"`` SUNDIALS' IDAS with KLU (:mod:`jbopt.klu`), built once
+        per model. Either is called as ``F(x0=, z0=, p=)`` and has ``F.stats()``."""
+        s = self.model.problem.solver
+        if s.linear_solver != "klu":
+            return self.integrator(taus, differentiable=False)
+        if self._klu is None:
+            from jbopt.klu import KluIntegrator
+
+            self._klu = KluIntegrator(self.model.simulation_dae, s.rtol, s.atol,
+                                      **{k: self.integrator_options()[k]
+                                         for k in ("max_num_steps", "max_order")})
+        return self._klu.at(taus)
 
     @property
     def rest_function(self) -> ca.Function:
@@ -215,7 +233,7 @@ class Simulator:
     def step(self, x, z, pv, taus):
         """One IDAS call from (x, z) with parameters pv: (xf, zf, qf) at ``taus`` (numbers);
         IDAS errors propagate as RuntimeError."""
-        F = self.integrator(taus, differentiable=False)
+        F = self.simulation_integrator(taus)
         with quiet_stdout():
             out = F(x0=x, z0=z, p=pv)
         return F, tuple(np.asarray(out[k]) for k in ("xf", "zf", "qf"))

@@ -344,4 +344,5 @@ def test_linear_solver_values():
     with pytest.raises(ProblemError) as info:
         problem_from_dict(doc, "t.toml")
     assert str(info.value) == ('t.toml: solver.linear_solver = "mumps": must be "csparse" '
-                               '(sparse LU) or "qr" (sparse QR)')
+                               '(sparse LU), "qr" (sparse QR) or "klu" (IDAS with KLU for the '
+                               'simulations)')
