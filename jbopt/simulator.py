@@ -187,9 +187,10 @@ class Simulator:
         if self._klu is None:
             from jbopt.klu import KluIntegrator
 
+            opts = self.integrator_options()
             self._klu = KluIntegrator(self.model.simulation_dae, s.rtol, s.atol,
-                                      **{k: self.integrator_options()[k]
-                                         for k in ("max_num_steps", "max_order")})
+                                      max_num_steps=opts["max_num_steps"],
+                                      max_order=opts["max_order"])
         return self._klu.at(taus)
 
     @property
