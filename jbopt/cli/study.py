@@ -62,7 +62,8 @@ def run(args, prog="jbopt study") -> int:
         print(f"{prog}: {coarse}", file=sys.stderr)
         sys.stderr.flush()
     if not args.quiet:
-        where = args.scheduler or f"a local cluster of {args.workers or os.cpu_count()} processes"
+        n = max(1, min(args.workers or os.cpu_count() or 1, len(todo)))  # as studies._client
+        where = args.scheduler or f"a local cluster of {n} process{'es' if n != 1 else ''}"
         print(f"{plan}\n  {len(todo)} to run on {where}, {len(plan) - len(todo)} already in "
               f"{store.path}")
         sys.stdout.flush()
