@@ -41,6 +41,7 @@ import math
 import os
 import socket
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -159,6 +160,7 @@ def _stages(problem, ramp, settings, out):
 def run_ramp(problem_doc: dict, grid, ramp: str, settings: dict, out: str) -> dict:
     """One case: the life of ``ramp`` (its wear run(s) saved under ``out``/wear). Returns its
     row (LIFE_UNITS); a jbopt error is a row with ``status = "error: ..."``."""
+    from jbopt.autogrid import GridWarning
     from jbopt.cycle import CycleError
     from jbopt.newton import NewtonError
     from jbopt.problem import ProblemError
@@ -173,7 +175,9 @@ def run_ramp(problem_doc: dict, grid, ramp: str, settings: dict, out: str) -> di
         problem = problem_from_dict(problem_doc, f"<life: {ramp}>")
         if grid is not None:
             problem = problem.with_grid(*grid)
-        runs = _stages(problem, ramp, settings, Path(out) / "wear")
+        with warnings.catch_warnings():  # life() warned once for the run's grid
+            warnings.simplefilter("ignore", GridWarning)
+            runs = _stages(problem, ramp, settings, Path(out) / "wear")
         first, last = runs[0].summaries[0], runs[-1]
         lift = first.get("lift_off_speed")
         row.update(status="ok", cycles_to_limit=last.cycles_to_limit,
@@ -378,8 +382,6 @@ def life_grid_problem(problem, grid, torque_limit=None):
     automatic grid re-chosen for each ramp's cycle would follow that ramp's start. An automatic
     grid is sized for the fastest start of the run (the larger of the problem's and
     ``torque_limit``). One GridWarning if the grid is much coarser than converged."""
-    import warnings
-
     from jbopt.autogrid import GridWarning, fixed_grid, grid_warning
 
     c = problem.cycle

@@ -273,13 +273,16 @@ def test_cli_wear_bad_until_depth_exits_2(flags, text, tmp_path, capsys):
     assert text in capsys.readouterr().err
 
 
-def test_cli_life(to_limit, tmp_path, capsys):
+def test_cli_life(to_limit, tmp_path, capfd):
+    """(capfd: the worker processes write to the same file descriptors.) The coarse-grid
+    warning is said once, by the command: the ramps' wear runs on the workers stay silent."""
     from jbopt.cli import main
 
     out = tmp_path / "life"
     assert main(["life", str(TESTRIG), "--limit-depth", "0.05um", "--grid", "16x4", "--ramps",
                  "linear", "--workers", "1", "--out", str(out), "--quiet"]) == 0
-    text = capsys.readouterr().out
+    text, err = capfd.readouterr()
+    assert err.count("is coarse for") == 1, err
     assert "cycles to limit" in text and "life.csv" in text
     assert (out / LIFE_PLOT).exists()
     row = (out / LIFE_FILE).read_text().splitlines()[1].split(",")
