@@ -154,6 +154,8 @@ def test_simulate_failure_saves_partial(tmp_path, monkeypatch):
     run = _run(["simulate", TESTRIG, "--grid", GRID, "--out", str(out), "--quiet"])
     assert run.code == 1
     assert "IDAS failed" in run.err and "Traceback" not in run.err
+    # and the way out that worked on the robustness study's one such failure (docs/study.md)
+    assert 'linear_solver = "klu"' in run.err
     assert "INCOMPLETE" in run.out
     d = _strict_json((out / "summary.json").read_text())
     assert d["complete"] is False
