@@ -639,13 +639,21 @@ def _error_row(case: Case, message: str) -> dict:
 def _client(workers, scheduler, n_todo):
     """A Dask client: on the cluster at ``scheduler``, else on a LocalCluster of ``workers``
     single-threaded processes (CasADi and the solver output redirection are process-wide).
-    Closed client first, then cluster."""
+    Closed client first, then cluster.
+
+    The local scheduler never declares a silent worker dead (``worker-ttl`` off): IDAS with KLU
+    (jbopt.klu) holds the GIL through a whole integrator call, so the worker sends no heartbeat
+    while it runs, and on a fine grid a call can outlast the default 5 minutes (measured: a
+    robustness case's worker restarted after 347 s silent). A worker that dies is still seen,
+    by its process ending. On an external cluster its own setting applies (docs/study.md)."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     with contextlib.ExitStack() as stack:
         if scheduler is not None:
             client = stack.enter_context(Client(scheduler, timeout="10s"))
         else:
+            stack.enter_context(dask.config.set({"distributed.scheduler.worker-ttl": None}))
             n = max(1, min(workers or os.cpu_count() or 1, n_todo))
             cluster = stack.enter_context(LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
