@@ -635,6 +635,12 @@ def _error_row(case: Case, message: str) -> dict:
     return {"case_id": case.id, "status": f"error: {message}"}
 
 
+def local_workers(workers, n_todo) -> int:
+    """The worker processes of the local cluster: ``workers`` (default: the machine's cores),
+    at most one per task to run, at least one."""
+    return max(1, min(workers or os.cpu_count() or 1, n_todo))
+
+
 @contextlib.contextmanager
 def _client(workers, scheduler, n_todo):
     """A Dask client: on the cluster at ``scheduler``, else on a LocalCluster of ``workers``
@@ -654,7 +660,7 @@ def _client(workers, scheduler, n_todo):
             client = stack.enter_context(Client(scheduler, timeout="10s"))
         else:
             stack.enter_context(dask.config.set({"distributed.scheduler.worker-ttl": None}))
-            n = max(1, min(workers or os.cpu_count() or 1, n_todo))
+            n = local_workers(workers, n_todo)
             cluster = stack.enter_context(LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                 # a free port: None still starts the dashboard on 8787, and a second Dask on

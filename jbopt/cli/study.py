@@ -2,7 +2,6 @@
 file as Dask tasks, one row per finished case in DIR/results.csv (docs/study.md)."""
 from __future__ import annotations
 
-import os
 import re
 import sys
 import time
@@ -62,7 +61,7 @@ def run(args, prog="jbopt study") -> int:
         print(f"{prog}: {coarse}", file=sys.stderr)
         sys.stderr.flush()
     if not args.quiet:
-        n = max(1, min(args.workers or os.cpu_count() or 1, len(todo)))  # as studies._client
+        n = studies.local_workers(args.workers, len(todo))
         where = args.scheduler or f"a local cluster of {n} process{'es' if n != 1 else ''}"
         print(f"{plan}\n  {len(todo)} to run on {where}, {len(plan) - len(todo)} already in "
               f"{store.path}")
