@@ -13,8 +13,14 @@ the request and restores the previous handler on exit; an inner :func:`watched` 
 starts after a request was recorded stops before doing any work. Only the main thread can handle
 signals; elsewhere :func:`watch` does nothing and no request is ever recorded.
 
-Two more pieces serve the command line (jbopt.cli), which must end in one line and exit code 130
+Three more pieces serve the command line (jbopt.cli), which must end in one line and exit code 130
 whenever Ctrl-C comes:
+
+* :func:`terminate_as_interrupt` makes a SIGTERM (``kill PID``, a batch system's time limit) end
+  the command the way Ctrl-C does, with exit code 143: Python's default for SIGTERM ends the
+  process at once, without closing the Dask cluster of ``jbopt study``, ``life`` and ``front``,
+  and a worker busy in one long IDAS call with KLU (which holds the GIL) only notices that its
+  parent has gone when the call returns, minutes later;
 
 * :func:`deferred` holds a Ctrl-C while one file is written and raises it when the file is
   complete, so that the command can say exactly which files were not written (and leaves no
@@ -36,7 +42,8 @@ import signal
 import sys
 import threading
 
-_state = {"requested": False, "depth": 0}
+_state = {"requested": False, "depth": 0, "terminated": False}
+EXIT_TERMINATED = 128 + signal.SIGTERM  # a command ended by SIGTERM (the shell's convention)
 
 
 class Interrupted(KeyboardInterrupt):
@@ -149,13 +156,55 @@ def deferred():
         _state["requested"] = True
         held.append(signum)
 
+    def hold_sigterm(signum, frame):
+        _record_sigterm()
+        hold(signum, frame)
+
+    term = signal.getsignal(signal.SIGTERM)
     signal.signal(signal.SIGINT, hold)
+    if term is _on_sigterm:  # a SIGTERM handled as Ctrl-C (terminate_as_interrupt) waits too
+        signal.signal(signal.SIGTERM, hold_sigterm)
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+        if term is _on_sigterm:
+            signal.signal(signal.SIGTERM, term)
     if held:
         raise KeyboardInterrupt
+
+
+def _record_sigterm():
+    _state["requested"] = _state["terminated"] = True
+
+
+def _on_sigterm(signum, frame):
+    """SIGTERM as Ctrl-C: recorded as a request (so that an IDAS call it aborts is not taken for
+    a solver failure, as for SIGINT) and raised as KeyboardInterrupt."""
+    _record_sigterm()
+    raise KeyboardInterrupt("terminated")
+
+
+def terminated() -> bool:
+    """True once a SIGTERM came inside :func:`terminate_as_interrupt`."""
+    return _state["terminated"]
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """While the block runs, a SIGTERM is handled as Ctrl-C (module docstring); afterwards
+    :func:`terminated` says whether one came. Only where SIGTERM has its default action, in the
+    main thread: a handler someone else installed is left alone."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL):
+        yield
+        return
+    _state["terminated"] = False
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _is_the_jbopt_command() -> bool:

@@ -22,7 +22,9 @@ failed (IDAS, Newton), after saving what there is; 2 ``EXIT_USAGE`` bad input (f
 file), reported in one line before any expensive work; 130 ``EXIT_INTERRUPTED`` Ctrl-C, at any
 moment (start-up imports, parsing, the run, writing files and plots), reported in one line
 without a traceback (a Ctrl-C is told from a solver failure by :mod:`jbopt.interrupt`):
-simulate writes the partial result as on a failure, wear keeps every completed block.
+simulate writes the partial result as on a failure, wear keeps every completed block; 143
+SIGTERM (``kill``, a batch system's time limit) once the command runs: handled as Ctrl-C, so a
+study's, life's or front's Dask workers are stopped with it.
 
 Layout: one module per command, ``jbopt/cli/<command>.py``, with
 
@@ -98,9 +100,16 @@ def main(argv=None) -> int:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
         prog = f"jbopt {args.command}"
-        with interrupt.watch(quiet_casadi=True):
-            return args.run(args, prog=prog)
+        with interrupt.terminate_as_interrupt(), interrupt.watch(quiet_casadi=True):
+            code = args.run(args, prog=prog)
+        # a command that reported its own interruption (130) was ended by SIGTERM: 143
+        return interrupt.EXIT_TERMINATED if code == 130 and interrupt.terminated() else code
     except KeyboardInterrupt as err:
+        from jbopt import interrupt
+
+        if interrupt.terminated():
+            print(f"{prog}: terminated (SIGTERM)", file=sys.stderr)
+            return interrupt.EXIT_TERMINATED
         print(f"{prog}: {err if _is_interrupted(err) else 'interrupted'}", file=sys.stderr)
         return 130  # EXIT_INTERRUPTED (jbopt.cli.common may not be imported yet)
 

@@ -258,7 +258,9 @@ def _wait_rows(path: Path, n: int, proc, timeout=180.0) -> int:
     raise AssertionError(f"fewer than {n} rows after {timeout} s")
 
 
-def test_kill_9_loses_no_finished_case_and_a_rerun_runs_only_the_missing(tmp_path):
+def _running_study(tmp_path):
+    """`jbopt study` of 6 cases on 2 workers, once its first row is written: (process, study
+    file, out, rows seen, the process's children then)."""
     path = _study(tmp_path, '[vary]\n"shaft.load" = ["1 kN", "2 kN", "4 kN"]\n'
                             '"cycle.ramp_up" = ["0.3 s", "0.5 s"]\n')
     out = tmp_path / "out"
@@ -266,7 +268,11 @@ def test_kill_9_loses_no_finished_case_and_a_rerun_runs_only_the_missing(tmp_pat
                              "--workers", "2", "--quiet", "--no-plots"], env=ENV,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     seen = _wait_rows(out / RESULTS_FILE, 1, proc)
-    children = psutil.Process(proc.pid).children(recursive=True)
+    return proc, path, out, seen, psutil.Process(proc.pid).children(recursive=True)
+
+
+def test_kill_9_loses_no_finished_case_and_a_rerun_runs_only_the_missing(tmp_path):
+    proc, path, out, seen, children = _running_study(tmp_path)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     proc.stderr.close()
@@ -284,6 +290,31 @@ def test_kill_9_loses_no_finished_case_and_a_rerun_runs_only_the_missing(tmp_pat
     assert len(after) == 6 and len({r["case_id"] for r in after}) == 6
     assert after[:len(before)] == before  # finished rows kept as they were
     assert all(r["status"] == "ok" for r in after)
+
+
+def test_sigterm_ends_the_study_like_ctrl_c_and_stops_its_workers(tmp_path):
+    """`kill PID` (a batch system's time limit): exit 143 in one line, the Dask workers stopped
+    with the command and every finished row kept. Before, Python's default ended the command at
+    once and left the cluster's workers computing until their IDAS call returned (measured, 192x32
+    with KLU, which holds the GIL through a call: the workers ended 15 and 24 s after the
+    command; now 4-6 s after the signal, before the command ends)."""
+    proc, _, out, seen, children = _running_study(tmp_path)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        code = proc.wait(timeout=60)
+    finally:
+        proc.kill()
+    gone, alive = psutil.wait_procs(children, timeout=10)  # gone when the command is
+    for p in alive:
+        p.kill()
+    stderr = proc.stderr.read()
+    proc.stderr.close()
+    assert code == 143, stderr
+    assert not alive, f"worker processes outlived the terminated study: {alive}"
+    assert stderr.strip().splitlines()[-1] == "jbopt study: terminated (SIGTERM)", stderr
+    assert "Traceback" not in stderr, stderr
+    rows = _rows(out)
+    assert seen <= len(rows) < 6 and all(r["status"] == "ok" for r in rows)
 
 
 @pytest.fixture

@@ -108,3 +108,39 @@ def test_the_start_up_handler_is_only_installed_for_the_jbopt_command(monkeypatc
     assert not interrupt._is_the_jbopt_command()
     monkeypatch.setattr(sys, "orig_argv", ["python", "-m", "jbopt", "simulate"], raising=False)
     assert interrupt._is_the_jbopt_command()
+
+
+@pytest.fixture
+def default_sigterm():
+    """SIGTERM at its default action for the test (as in the `jbopt` process), restored after."""
+    before = signal.getsignal(signal.SIGTERM)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    yield
+    signal.signal(signal.SIGTERM, before)
+
+
+def test_sigterm_is_an_interruption_recorded_as_such_and_the_default_restored(default_sigterm):
+    with pytest.raises(KeyboardInterrupt):
+        with interrupt.terminate_as_interrupt(), interrupt.watch():
+            signal.raise_signal(signal.SIGTERM)
+    assert interrupt.terminated() and interrupt.requested()  # an aborted IDAS call: not a failure
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    with interrupt.terminate_as_interrupt():
+        assert not interrupt.terminated()  # each command starts afresh
+
+
+def test_a_handler_someone_else_installed_is_left_alone(default_sigterm):
+    seen = []
+    signal.signal(signal.SIGTERM, lambda signum, frame: seen.append(signum))
+    with interrupt.terminate_as_interrupt():
+        signal.raise_signal(signal.SIGTERM)
+    assert seen == [signal.SIGTERM] and not interrupt.terminated()
+
+
+def test_sigterm_waits_for_the_file_being_written(default_sigterm):
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with interrupt.terminate_as_interrupt(), interrupt.deferred():
+            signal.raise_signal(signal.SIGTERM)
+            done.append("the rest of the file")
+    assert done == ["the rest of the file"] and interrupt.terminated()
