@@ -202,6 +202,29 @@ def test_start_stop_notebook_compares_rigid_and_elastic(executed):
     assert e["breakaway_torque"] == pytest.approx(s["breakaway_torque"], rel=0.05)
 
 
+@pytest.mark.slow
+def test_start_stop_notebook_on_its_default_grid(tmp_path, monkeypatch):
+    """The notebook as a user runs it: its default, the rig's automatic grid (converged to about
+    1 %), and section 9 on the elastic problem's own 32 x 8 with a rigid cycle on the same grid.
+    Measured 2026-12-25: about 4 min CPU. The physics checks are the 24 x 6 run's; here the
+    automatic grid and the like-for-like comparison are checked."""
+    import jbopt
+
+    monkeypatch.setattr(sys.modules[__name__], "CELL_TIMEOUT", 3600)
+    check = CHECK_CELL.replace('"summary_elastic": summary_el,',
+                               '"summary_elastic": summary_el, "summary_rigid_32x8": summary_rig,'
+                               ' "grid_el": [model_el.grid.circumferential, model_el.grid.axial],')
+    nb, v = _execute(NOTEBOOK, check, tmp_path, {"JBOPT_NOTEBOOK_GRID": "auto"})
+    _assert_clean_run(nb, min_images=9)
+    assert tuple(v["grid"]) == jbopt.auto_grid(load_problem(TESTRIG)).shape
+    assert v["grid_el"] == [32, 8]
+    s, r, e = v["summary"], v["summary_rigid_32x8"], v["summary_elastic"]
+    assert s["complete"] and r["complete"] and e["complete"]
+    assert r["lift_off_speed"] < e["lift_off_speed"]  # the direction on 32 x 8 (docstring above)
+    for name, rel in v["steady_vs_hold"].items():
+        assert math.isfinite(rel) and rel < 1e-3, f"steady vs end of hold, {name}: {rel:.2e}"
+
+
 def test_notebook_saved_without_outputs():
     """The repository keeps the notebook with outputs cleared (the suite executes it)."""
     nb = nbformat.read(NOTEBOOK, as_version=4)
