@@ -56,6 +56,7 @@ rotation (docs/conventions.md). The choice (docs/convergence.md, "The automatic 
 """
 from __future__ import annotations
 
+import contextlib
 import contextvars
 import dataclasses
 import functools
@@ -76,6 +77,15 @@ __all__ = ["GridWarning", "auto_grid", "resolve_grid", "on_grid", "grid_call", "
 class GridWarning(UserWarning):
     """A grid much coarser than converged for what a call reports, or a supply feature the grid
     represents at another size than the problem gives (jbopt.grid_warning says which)."""
+
+
+@contextlib.contextmanager
+def silenced_grid_warnings():
+    """The block without GridWarning: for callers that said it once already (a study, a life
+    run, a front, a command's own line) and for results that need no converged grid."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GridWarning)
+        yield
 
 
 #: e_θ = C_θ (Δθ/arc)^p per couette_scheme,

@@ -92,13 +92,12 @@ def fastest_start(problem, torque_limit, duration_grid=DURATION_GRID) -> tuple:
     """Full torque ``torque_limit`` [N m] from rest to top speed as one torque-driven Segment
     (under the problem's drive_power_limit, if any); its duration from
     :func:`jbopt.optimise.fastest_ramp` on ``duration_grid`` (module docstring)."""
-    from jbopt.autogrid import GridWarning
+    from jbopt.autogrid import silenced_grid_warnings
     from jbopt.model import BearingModel
     from jbopt.optimise.drive import fastest_ramp
     from jbopt.profile import Segment
 
-    with warnings.catch_warnings():  # a duration, not a wear: the coarse grid is enough
-        warnings.simplefilter("ignore", GridWarning)
+    with silenced_grid_warnings():  # a duration, not a wear: the coarse grid is enough
         fr = fastest_ramp(BearingModel(problem.with_grid(*duration_grid)), torque_limit)
     if not math.isfinite(fr.duration):
         raise ValueError(f"torque_limit = {torque_limit:.4g} N m: the drive does not reach top "
@@ -119,12 +118,11 @@ def padded_start(ramp, window) -> tuple:
 def start_up_row(problem, ramp, window, model=None) -> dict:
     """Simulate ``ramp`` padded to ``window`` on the problem's grid (or ``model``); the row's
     physics columns (FRONT_UNITS) of the start."""
-    from jbopt.autogrid import GridWarning
+    from jbopt.autogrid import silenced_grid_warnings
     from jbopt.cycle import simulate_cycle
 
     segs = padded_start(ramp, window)
-    with warnings.catch_warnings():  # the caller warned once for its grid
-        warnings.simplefilter("ignore", GridWarning)
+    with silenced_grid_warnings():  # the caller warned once for its grid
         res = simulate_cycle(problem, model=model, segments=segs) if model is not None \
             else simulate_cycle(problem, segments=segs)
     s = res.summary

@@ -160,7 +160,7 @@ def _stages(problem, ramp, settings, out):
 def run_ramp(problem_doc: dict, grid, ramp: str, settings: dict, out: str) -> dict:
     """One case: the life of ``ramp`` (its wear run(s) saved under ``out``/wear). Returns its
     row (LIFE_UNITS); a jbopt error is a row with ``status = "error: ..."``."""
-    from jbopt.autogrid import GridWarning
+    from jbopt.autogrid import silenced_grid_warnings
     from jbopt.cycle import CycleError
     from jbopt.newton import NewtonError
     from jbopt.problem import ProblemError
@@ -175,8 +175,7 @@ def run_ramp(problem_doc: dict, grid, ramp: str, settings: dict, out: str) -> di
         problem = problem_from_dict(problem_doc, f"<life: {ramp}>")
         if grid is not None:
             problem = problem.with_grid(*grid)
-        with warnings.catch_warnings():  # life() warned once for the run's grid
-            warnings.simplefilter("ignore", GridWarning)
+        with silenced_grid_warnings():  # life() warned once for the run's grid
             runs = _stages(problem, ramp, settings, Path(out) / "wear")
         first, last = runs[0].summaries[0], runs[-1]
         lift = first.get("lift_off_speed")

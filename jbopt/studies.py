@@ -52,7 +52,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-from jbopt.autogrid import GridWarning, on_grid
+from jbopt.autogrid import GridWarning, on_grid, silenced_grid_warnings
 from jbopt.io import SUMMARY_UNITS
 from jbopt.problem import ProblemError
 from jbopt.problem_io import lookup_key, problem_from_dict
@@ -467,8 +467,7 @@ def run_case(problem_doc: dict, grid=None, case_id: str = "", source: str = "<ca
         problem = problem_from_dict(problem_doc, source)
         problem = on_grid(problem, grid)
         # the model is keyed by the resolved grid: an automatic grid may differ between cases
-        with warnings.catch_warnings():  # the study said it once (StudyPlan.grid_warning)
-            warnings.simplefilter("ignore", GridWarning)
+        with silenced_grid_warnings():  # the study said it once (StudyPlan.grid_warning)
             result = simulate_cycle(problem, model=_model_for(problem, problem_doc,
                                                               repr(problem.grid)))
         row.update(status="ok", **case_outputs(problem, result))

@@ -58,9 +58,8 @@ def add_parser(sub):
 def run(args, prog="jbopt front") -> int:
     """Exit 0 when every point has a row (a failed point is a row with its error), 2 on a bad
     problem, flag, point or output directory (before any simulation)."""
-    import warnings
 
-    from jbopt.autogrid import GridWarning
+    from jbopt.autogrid import silenced_grid_warnings
     from jbopt.convergence import warn_grid
     from jbopt.fronts import FRONT_FILE, FRONT_PLOT, drive_front, front_problem
     from jbopt.studies import StudyError
@@ -87,8 +86,7 @@ def run(args, prog="jbopt front") -> int:
         "point ends")
     sys.stdout.flush()
     try:
-        with warnings.catch_warnings():  # said above, in one line
-            warnings.simplefilter("ignore", GridWarning)
+        with silenced_grid_warnings():  # said above, in one line
             result = drive_front(problem, workers=args.workers, out=out,
                                  plots=not args.no_plots, progress=not args.quiet, **points)
     except (StudyError, ValueError) as err:

@@ -60,9 +60,8 @@ def add_parser(sub):
 def run(args, prog="jbopt life") -> int:
     """Exit 0 when every ramp has a row (a failed ramp is a row with its error), 2 on a bad
     problem, flag or output directory (before any case)."""
-    import warnings
 
-    from jbopt.autogrid import GridWarning
+    from jbopt.autogrid import silenced_grid_warnings
     from jbopt.convergence import warn_grid
     from jbopt.life import LIFE_FILE, LIFE_PLOT, life, life_grid_problem
     from jbopt.studies import StudyError
@@ -71,8 +70,7 @@ def run(args, prog="jbopt life") -> int:
     if problem is None:
         return EXIT_USAGE
     try:  # the grid of every ramp (an automatic one sized for --torque-limit's fastest start)
-        with warnings.catch_warnings():  # said below, in one line
-            warnings.simplefilter("ignore", GridWarning)
+        with silenced_grid_warnings():  # said below, in one line
             problem = life_grid_problem(problem, args.grid, args.torque_limit)
     except ValueError as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
@@ -89,8 +87,7 @@ def run(args, prog="jbopt life") -> int:
         f"rows written to {out / LIFE_FILE} as each ramp ends")
     sys.stdout.flush()
     try:
-        with warnings.catch_warnings():  # said above, in one line
-            warnings.simplefilter("ignore", GridWarning)
+        with silenced_grid_warnings():  # said above, in one line
             result = life(problem, args.limit_depth, ramps=args.ramps,
                           cycles=args.cycles, workers=args.workers, out=out,
                           segments=args.segments, torque_limit=args.torque_limit,

@@ -202,9 +202,8 @@ def run(args, prog="jbopt optimise") -> int:
 
 def _check_grid(problem, opt, args, out, prog) -> int:
     """``--check-grid``: jbopt.optimise.check_on_grid, printed and written as grid_check.json."""
-    import warnings
 
-    from jbopt.autogrid import GridWarning, grid_warning
+    from jbopt.autogrid import grid_warning, silenced_grid_warnings
     from jbopt.cycle import CycleError
     from jbopt.io import write_json
     from jbopt.optimise import check_on_grid
@@ -217,8 +216,7 @@ def _check_grid(problem, opt, args, out, prog) -> int:
     if msg is not None:  # said once, as a line of ours (not a Python warning as well)
         print(f"{prog}: --check-grid {msg}", file=sys.stderr)
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", GridWarning)
+        with silenced_grid_warnings():
             check = check_on_grid(problem, opt, args.check_grid,
                                   say=lambda m: say(args.quiet, m))
     except CycleError as err:
