@@ -20,7 +20,8 @@ whenever Ctrl-C comes:
   the command the way Ctrl-C does, with exit code 143: Python's default for SIGTERM ends the
   process at once, without closing the Dask cluster of ``jbopt study``, ``life`` and ``front``,
   and a worker busy in one long IDAS call with KLU (which holds the GIL) only notices that its
-  parent has gone when the call returns, minutes later;
+  parent has gone when the call returns (measured: 15–24 s on 192x32, 18 min once on a heavy
+  case);
 
 * :func:`deferred` holds a Ctrl-C while one file is written and raises it when the file is
   complete, so that the command can say exactly which files were not written (and leaves no

@@ -86,7 +86,7 @@ def main(argv=None) -> int:
         from jbopt import interrupt
 
         interrupt.end_quiet_start()  # from here on a Ctrl-C is a KeyboardInterrupt caught below
-        from jbopt.cli.common import EXIT_USAGE, UsageError
+        from jbopt.cli.common import EXIT_INTERRUPTED, EXIT_USAGE, UsageError
 
         parser = build_parser()
         try:
@@ -102,8 +102,9 @@ def main(argv=None) -> int:
         prog = f"jbopt {args.command}"
         with interrupt.terminate_as_interrupt(), interrupt.watch(quiet_casadi=True):
             code = args.run(args, prog=prog)
-        # a command that reported its own interruption (130) was ended by SIGTERM: 143
-        return interrupt.EXIT_TERMINATED if code == 130 and interrupt.terminated() else code
+        # a command that reported its own interruption was ended by SIGTERM: 143, not 130
+        return (interrupt.EXIT_TERMINATED if code == EXIT_INTERRUPTED and interrupt.terminated()
+                else code)
     except KeyboardInterrupt as err:
         from jbopt import interrupt
 
