@@ -150,6 +150,33 @@ def _ocvirk_guess(model, omega, load):
     return eps, psi
 
 
+#: grid sequencing (solve_steady's last start before the load homotopy): a grid of more rings
+#: than this gets the shaft position solved on this many uniform rings (its rows kept) as its
+#: start. On a fine grid the basin can be narrower than the short-bearing guess is close:
+#: measured, the rig at 76.8 N on 1 mPa*s at 8700 rpm on its automatic 656x10 failed from the
+#: guess ε = 0.412, ψ = 60.1° (solution 0.433, 57.0°) and converges from 96x10's 0.431, 56.3°
+COARSE_RINGS = 96
+
+
+def _coarse_position(model, omega, load):
+    """(ε, ψ from the load direction) of the steady state on COARSE_RINGS uniform rings (the
+    model's rows, the unworn shell; rigid models only), or None: too coarse already, or not
+    found there either. A start, not an answer."""
+    from jbopt.model import BearingModel
+
+    g = model.grid
+    if g.circumferential <= COARSE_RINGS or model.compliance is not None \
+            or model.layout.n_modes:
+        return None
+    try:
+        coarse = BearingModel(model.problem, (COARSE_RINGS, g.axial))
+        u, _ = solve_steady(coarse, omega, load)
+    except (NewtonError, EquilibriumError, ValueError):
+        return None
+    q = coarse.layout.unpack_equilibrium(u)[1]  # e/c of the shaft's (mid-plane) centre
+    return float(np.hypot(*q)), float(np.arctan2(q[1], q[0]) - np.arctan2(load[1], load[0]))
+
+
 # tolerances of the nested solve: the force balance in units of the reference load, the film
 # residual scaled by its Jacobian's row maxima (as the coupled Newton); the film a decade tighter,
 # so that its error does not limit the force balance
@@ -416,6 +443,20 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None, method="a
         return sol.u, sol.iterations
     except NewtonError:
         pass
+    coarse = _coarse_position(model, omega, (lx, ly))
+    if coarse is not None:  # grid sequencing: from the shaft's position on a coarse grid
+        start = film_guess(*coarse)
+        if method == "auto":  # rigid (_coarse_position): the nested solve first, as above
+            try:
+                return _nested_rigid(model, omega, model.parameters(load=(lx, ly),
+                                                                    wear_depth=wear), start, dt0)
+            except (NewtonError, EquilibriumError):
+                pass
+        try:
+            sol = attempt(1.0, start)
+            return sol.u, sol.iterations
+        except NewtonError:
+            pass
     # homotopy in the load
     frac, step = 0.05, 0.05
     e0, p0 = _ocvirk_guess(model, omega, frac * wmag)

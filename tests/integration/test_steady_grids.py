@@ -99,3 +99,42 @@ def test_steady_ross_case_96x24():
 def test_steady_converges_fine_grids(case, grid):
     model, u = _solve(case, grid)
     _check_solution(model, u, coupled=grid[0] <= 64)  # the coupled Jacobian is slow to build
+
+
+# ----------------------------------------------------------------------------------------------
+# grid sequencing: where every start on a fine grid fails, the shaft position of a coarse grid
+# ----------------------------------------------------------------------------------------------
+def test_the_coarse_grids_position_is_a_start_near_the_fine_grids_answer():
+    """solve_steady's last start before the load homotopy, on a grid of more than COARSE_RINGS
+    rings: the shaft position solved on 96 uniform rings of the same rows. The rig on 128x4 at
+    3000 rpm: within 5 % in ε and 3° in ψ of the 128x4 answer (a start inside Newton's basin,
+    not an answer); none on a grid that is coarse already."""
+    import jbopt.steady as st
+
+    model = BearingModel(CASES["testrig"](), (128, 4))
+    load = (model.load_ref, 0.0)
+    q = model.layout.unpack_equilibrium(solve_steady(model, OMEGA)[0])[1]
+    eps, psi = st._coarse_position(model, OMEGA, load)
+    assert eps == pytest.approx(float(np.hypot(*q)), rel=0.05)
+    assert abs(psi - float(np.arctan2(q[1], q[0]))) < np.radians(3)
+    assert st._coarse_position(BearingModel(CASES["testrig"](), (96, 4)), OMEGA, load) is None
+
+
+@pytest.mark.slow  # about 160 s CPU: every other start fails slowly on 6560 cells first
+def test_light_load_thin_oil_high_speed_on_its_automatic_grid():
+    """The robustness study's 76.8 N, 1 mPa*s rig at 8700 rpm on its automatic 656x10: no
+    equilibrium from the short-bearing guess (ε 0.412, ψ 60.1°); from 96x10's position
+    (ε 0.431, ψ 56.3°) 61 iterations to ε 0.4326, ψ 56.99° (measured 2026-12-25)."""
+    import jbopt
+    from jbopt.problem_io import problem_from_dict, problem_to_dict
+    from jbopt.studies import apply_override
+
+    doc = problem_to_dict(CASES["testrig"]())
+    for key, value in (("shaft.load", "76.8 N"), ("cycle.top_speed", "10000 rpm"),
+                       ("lubricant.viscosity", "1 mPa*s"), ("cycle.ramp_up", "0.02 s")):
+        apply_override(doc, key, value)
+    doc.pop("grid")
+    problem = problem_from_dict(doc, "robustness case")
+    s = jbopt.steady_state(problem, "8700 rpm", grid="auto")
+    assert s.eccentricity_ratio == pytest.approx(0.4326, abs=5e-4)
+    assert s.attitude_angle_deg == pytest.approx(56.99, abs=0.05)
