@@ -448,8 +448,7 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None, method="a
         start = film_guess(*coarse)
         if method == "auto":  # rigid (_coarse_position): the nested solve first, as above
             try:
-                return _nested_rigid(model, omega, model.parameters(load=(lx, ly),
-                                                                    wear_depth=wear), start, dt0)
+                return _nested_steady(model, omega, (lx, ly), wear, start, film_guess, dt0)
             except (NewtonError, EquilibriumError):
                 pass
         try:
