@@ -89,12 +89,13 @@ OUTPUT_UNITS = {
     "breakaway_friction_coefficient": "-",
     "lift_off_hersey_number": "-",     # η·N/P at lift-off (empty when lifted_off is false)
     "lift_off_friction_coefficient": "-",
+    "grid": "-",                       # the cells the case ran on, "NxM" (its own automatic grid)
     "cpu_time": "s",
     "wall_time": "s",                  # of the whole task: model (or cache hit) + cycle
     "worker": "-",                     # host:pid of the process that ran the case
 }
 _BOOLS = {"lifted_off", "touched_down"}
-_TEXT = {"case_id", "status", "worker"}
+_TEXT = {"case_id", "status", "grid", "worker"}
 
 
 class StudyError(ValueError):
@@ -466,6 +467,7 @@ def run_case(problem_doc: dict, grid=None, case_id: str = "", source: str = "<ca
     try:
         problem = problem_from_dict(problem_doc, source)
         problem = on_grid(problem, grid)
+        row["grid"] = f"{problem.grid.circumferential}x{problem.grid.axial}"
         # the model is keyed by the resolved grid: an automatic grid may differ between cases
         with silenced_grid_warnings():  # the study said it once (StudyPlan.grid_warning)
             result = simulate_cycle(problem, model=_model_for(problem, problem_doc,

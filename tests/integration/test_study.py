@@ -242,6 +242,7 @@ def test_two_workers_on_a_local_cluster(tmp_path):
     assert len(table) == 4 and not table.failed
     assert table.column("shaft.load") == ["1 kN", "2 kN", "4 kN", "8 kN"]
     assert len({w for w in table.column("worker")}) == 2  # both processes ran cases
+    assert table.column("grid") == ["12x4"] * 4  # the cells each case ran on
     again = jbopt.study(path, tmp_path / "out", workers=2, progress=False)  # nothing to run
     assert again.rows == table.rows
 
