@@ -552,7 +552,12 @@ def steady_state(problem, speed=None, /, load_N=None, grid=None, model=None, **s
     if model is None:
         model = BearingModel(problem, grid)
     load = None if load_N is None else (load_N, 0.0)
-    u, iters = solve_steady(model, omega, load)
+    try:
+        u, iters = solve_steady(model, omega, load)
+    except NewtonError as err:  # say at which speed and load, as the other failures do
+        w = model.problem.shaft.load if load_N is None else load_N
+        raise NewtonError(f"steady state at {speed_rpm:.6g} rpm, load {w:.6g} N not found: {err}",
+                          err.last) from err
     L = model.layout
     x = model_state_from_steady(model, u, omega)
     z = L.unpack_equilibrium(u)[2]

@@ -34,20 +34,18 @@ def add_parser(sub):
 
 
 def run(args, prog="jbopt steady") -> int:
-    import math
-
     problem = read_problem(args.problem, prog, args.grid)
     if problem is None:
         return EXIT_USAGE
     from jbopt.newton import NewtonError
     from jbopt.steady import EquilibriumError, steady_state
 
-    rpm = args.speed * 30 / math.pi
     try:
         state = steady_state(problem, speed=args.speed, load_N=args.load)
     except (EquilibriumError, NewtonError) as err:
         stop_if_interrupted()
-        print(f"{prog}: error: no equilibrium at {rpm:.6g} rpm: {err}", file=sys.stderr)
+        # the error names the speed and load ("steady state at ... rpm, load ... N ...")
+        print(f"{prog}: error: no equilibrium: {err}", file=sys.stderr)
         return EXIT_FAILED
     if args.json:
         from jbopt.io import steady_json

@@ -49,3 +49,22 @@ def test_bad_speed_is_refused_before_any_model_is_built(args, kwargs, error, wor
         steady_state(problem, *args, **kwargs)
     for w in words:
         assert w in str(info.value)
+
+
+def test_a_newton_failure_from_python_names_the_speed_and_load(rig, monkeypatch):
+    """Called from Python, steady_state's NewtonError says where (as the CLI and stribeck did):
+    it said only "Newton: no convergence ..." before. The last iterate is kept."""
+    import jbopt.steady
+    from jbopt.newton import NewtonError
+
+    problem, model = rig
+    last = object()
+
+    def fails(*args, **kwargs):
+        raise NewtonError("Newton: no convergence in 300 iterations", last)
+
+    monkeypatch.setattr(jbopt.steady, "solve_steady", fails)
+    with pytest.raises(NewtonError, match=r"steady state at 3000 rpm, load 2000 N not found: "
+                                          r"Newton: no convergence") as caught:
+        steady_state(problem, "3000 rpm", load_N=2000, model=model)
+    assert caught.value.last is last and isinstance(caught.value.__cause__, NewtonError)
