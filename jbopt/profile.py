@@ -160,3 +160,17 @@ def driven_chunks(seg, a, b, speed_now, inertia, power_limit, step=POWER_CHUNK_S
         nxt = end if d >= rest * (1 - 1e-9) else tau + d / seg.duration
         yield replace(seg.chunk(tau, nxt), drive_torque=power_limited_torque(T, w0, d, J, P))
         tau = nxt
+
+
+def ramp_windows(segments, phase, pieces):
+    """(start, end, phase) times [s] of the optimised ramp(s) in a cycle of Segments: the first
+    ``pieces`` torque-driven segments of each optimised phase (not the torque-free rest)."""
+    wins, t, count = {}, 0.0, {}
+    for seg in segments:
+        if seg.torque_driven and (phase == "both" or seg.phase == phase) and \
+                count.get(seg.phase, 0) < pieces:
+            count[seg.phase] = count.get(seg.phase, 0) + 1
+            a = wins.get(seg.phase, (t, t))[0]
+            wins[seg.phase] = (a, t + seg.duration)
+        t += seg.duration
+    return [(a, b, ph) for ph, (a, b) in wins.items()]

@@ -105,22 +105,3 @@ def phase_wear(summary, phase):
     """The wear [m³] of ``phase`` in a simulate_cycle summary."""
     return float(summary["wear_volume_start_up" if phase == "start-up" else
                          "wear_volume_stopping" if phase == "stopping" else "wear_volume"])
-
-
-def ramp_windows(segments, phase, pieces):
-    """(start, end, phase) times [s] of the optimised ramp(s) in a cycle of Segments: the first
-    ``pieces`` torque-driven segments of each optimised phase (not the torque-free rest)."""
-    wins, t, count = {}, 0.0, {}
-    for seg in segments:
-        if seg.torque_driven and (phase == "both" or seg.phase == phase) and \
-                count.get(seg.phase, 0) < pieces:
-            count[seg.phase] = count.get(seg.phase, 0) + 1
-            a = wins.get(seg.phase, (t, t))[0]
-            wins[seg.phase] = (a, t + seg.duration)
-        t += seg.duration
-    return [(a, b, ph) for ph, (a, b) in wins.items()]
-
-
-def pieces_per_ramp(opt):
-    """Pieces of each optimised ramp of a RampOptimum."""
-    return len(opt.durations) // (2 if opt.phase == "both" else 1)

@@ -63,6 +63,17 @@ class RampOptimum:
     sensitivity_corrector: str = "fast"
 
     @property
+    def pieces_per_ramp(self) -> int:
+        """Pieces of each optimised ramp (half the pieces when both ramps are optimised)."""
+        return len(self.durations) // (2 if self.phase == "both" else 1)
+
+    def ramp_windows(self) -> list:
+        """(start, end, phase) times [s] of the optimised ramp(s) in ``segments``."""
+        from jbopt.profile import ramp_windows
+
+        return ramp_windows(self.segments, self.phase, self.pieces_per_ramp)
+
+    @property
     def wear_reduction(self) -> float:
         """1 − wear/baseline (fraction of the linear ramp's wear avoided)."""
         return 1.0 - self.wear_volume / self.baseline_wear_volume

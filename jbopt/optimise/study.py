@@ -19,8 +19,6 @@ from jbopt.optimise.cycles import (
     cycle_with_ramp,
     fastest_cycle_segments,
     phase_wear,
-    pieces_per_ramp,
-    ramp_windows,
     start_state,
 )
 from jbopt.optimise.drive import (
@@ -65,7 +63,7 @@ def resimulate_optimum(problem, opt: RampOptimum, model=None, keep=False):
     w_rad = res.speed_rpm * np.pi / 30
     sel = np.zeros(res.t.size, bool)
     ends = {}
-    for a, b, ph in ramp_windows(opt.segments, opt.phase, pieces_per_ramp(opt)):
+    for a, b, ph in opt.ramp_windows():
         sel |= (res.t >= a) & (res.t <= b)
         ends[ph] = float(np.interp(b, res.t, w_rad))
     s["max_drive_torque_resimulated"] = float(np.max(np.abs(res.drive_torque[sel])))

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from jbopt.optimise.cycles import pieces_per_ramp, ramp_windows
-
 
 def _finish(fig, path):
     if path is not None:
@@ -24,7 +22,7 @@ def plot_optimum(opt, baseline=None, path=None):
     ax = fig.subplots(2, 3).ravel()
     cyc = opt.resimulated_cycle
     series = [("optimum", cyc, "C0")] + ([("linear ramp", baseline, "C1")] if baseline else [])
-    wins = ramp_windows(opt.segments, opt.phase, pieces_per_ramp(opt))
+    wins = opt.ramp_windows()
     if opt.phase == "stopping":
         t0 = wins[0][0]
         t_end = t0 + opt.ramp_time * 1.3

@@ -351,13 +351,15 @@ def _optimum(result, phase):
     figure, not the optimiser)."""
     from types import SimpleNamespace
 
-    from jbopt.profile import Segment
+    from jbopt.profile import Segment, ramp_windows
 
     segs = (Segment(0.5, drive_torque=5.0, torque_driven=True, phase="start-up"),
             Segment(1.0, torque_driven=False, phase="start-up"),
             Segment(0.5, drive_torque=-5.0, torque_driven=True, phase="stopping"),
             Segment(0.5, torque_driven=True, phase="stopping"))
+    pieces = 2 // (2 if phase == "both" else 1)  # RampOptimum.pieces_per_ramp of 2 durations
     return SimpleNamespace(resimulated_cycle=result, segments=segs, phase=phase,
+                           ramp_windows=lambda: ramp_windows(segs, phase, pieces),
                            durations=[0.25, 0.25], ramp_time=0.5,
                            sample_times=np.array([0.0, 0.1]), drive_torque=np.array([4.0, 4.0]),
                            torque_limit=10.0, grid=(16, 4), ipopt_status="Solve_Succeeded",
