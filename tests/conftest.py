@@ -7,6 +7,7 @@ problems below are shared safely; ``rig_model(grid)`` caches one BearingModel pe
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import tempfile
 from pathlib import Path
@@ -18,6 +19,7 @@ from _paths import PROBLEMS, ROOT, TESTRIG, TESTRIG_ELASTIC
 # the unit conversions jbopt remembers between runs (jbopt.units) go to a folder of this test
 # process (and of the commands it starts), not to the user's cache: a test then never depends on
 # what an earlier run left there
+_OWN_CACHE = "JBOPT_CACHE_DIR" not in os.environ  # ours to remove when the session ends
 os.environ.setdefault("JBOPT_CACHE_DIR",
                       str(Path(tempfile.gettempdir()) / f"jbopt-test-cache-{os.getpid()}"))
 
@@ -27,6 +29,15 @@ os.environ.setdefault("JBOPT_CACHE_DIR",
 # across exec; a handled one is reset to the default)
 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+
+def pytest_sessionfinish(session):
+    """Remove this run's cache folder (the xdist workers share the controller's): a run left one
+    in the temporary directory each time."""
+    if _OWN_CACHE and not hasattr(session.config, "workerinput"):
+        shutil.rmtree(os.environ["JBOPT_CACHE_DIR"], ignore_errors=True)
+
 
 TIERS = ("unit", "integration", "validation", "regression")
 TESTS = Path(__file__).resolve().parent
