@@ -503,3 +503,14 @@ def test_the_automatic_grid_is_remembered_per_bearing(rig):
     assert autogrid.auto_grid(heavier) == autogrid._choose_grid(heavier)
     assert autogrid.auto_grid(heavier) is not first
     assert len(autogrid._AUTO_GRIDS) <= autogrid._AUTO_GRIDS_KEPT
+
+
+def test_the_rig_files_comment_gives_its_automatic_grid():
+    """problems/testrig.toml tells its reader the size of --grid auto; it said 264 x 4 after the
+    automatic grid had become 368 x 10. The comment is checked against auto_grid."""
+    import re
+
+    text = (PROBLEMS / "testrig.toml").read_text(encoding="utf-8")
+    said = re.search(r"--grid auto \((\d+) x (\d+) here", text)
+    g = jbopt.auto_grid(_bundled("testrig.toml"))
+    assert said and (int(said[1]), int(said[2])) == (g.circumferential, g.axial)
