@@ -23,6 +23,10 @@ whenever Ctrl-C comes:
   parent has gone when the call returns (measured: 15–24 s on 192x32, 18 min once on a heavy
   case);
 
+* :func:`die_with_parent` (Linux) has the kernel kill a worker process of a local cluster when
+  the process that started it dies, ``kill -9`` included: Dask's own watch of its parent is a
+  Python thread, which cannot run while such a call holds the GIL;
+
 * :func:`deferred` holds a Ctrl-C while one file is written and raises it when the file is
   complete, so that the command can say exactly which files were not written (and leaves no
   half-written file);
@@ -37,6 +41,7 @@ whenever Ctrl-C comes:
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import functools
 import os
 import signal
@@ -206,6 +211,26 @@ def terminate_as_interrupt():
         yield
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def die_with_parent(sig: int = signal.SIGKILL) -> bool:
+    """Have the kernel send ``sig`` to this process when the thread that started it ends
+    (Linux's ``prctl(PR_SET_PDEATHSIG)``); True when set. Call it in a long-lived thread (the
+    setting belongs to the calling thread). Not Linux, or no prctl: nothing is done, False."""
+    if not sys.platform.startswith("linux"):
+        return False
+    parent = os.getppid()
+    try:
+        if ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) != 0:
+            return False
+    except (OSError, AttributeError):
+        return False
+    if os.getppid() != parent:  # the parent died before the call: no signal would ever come
+        os.kill(os.getpid(), sig)
+    return True
 
 
 def _is_the_jbopt_command() -> bool:

@@ -652,9 +652,12 @@ def _client(workers, scheduler, n_todo):
     (jbopt.klu) holds the GIL through a whole integrator call, so the worker sends no heartbeat
     while it runs, and on a fine grid a call can outlast the default 5 minutes (measured: a
     robustness case's worker restarted after 347 s silent). A worker that dies is still seen,
-    by its process ending. On an external cluster its own setting applies (docs/study.md)."""
+    by its process ending. On an external cluster its own setting applies (docs/study.md).
+    The local workers die with this process (jbopt.worker_plugin), ``kill -9`` included."""
     import dask
     from dask.distributed import Client, LocalCluster
+
+    from jbopt.worker_plugin import DieWithParent
 
     with contextlib.ExitStack() as stack:
         if scheduler is not None:
@@ -666,7 +669,8 @@ def _client(workers, scheduler, n_todo):
                 n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                 # a free port: None still starts the dashboard on 8787, and a second Dask on
                 # the machine then makes it warn (an error under warnings-as-errors)
-                dashboard_address=":0"))
+                dashboard_address=":0",
+                plugins=(DieWithParent(),)))  # no worker outlives a kill -9 of this process
             client = stack.enter_context(Client(cluster))
         yield client
 

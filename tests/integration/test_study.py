@@ -293,6 +293,49 @@ def test_kill_9_loses_no_finished_case_and_a_rerun_runs_only_the_missing(tmp_pat
     assert all(r["status"] == "ok" for r in after)
 
 
+_GIL_HOLDER = """
+import os, sys
+from jbopt.studies import _client
+
+def hold(path):
+    with open(path, "w") as f:
+        f.write(str(os.getpid()))
+    return 3 ** 100_000_000 > 0  # one C call that never releases the GIL: ~100 s
+
+if __name__ == "__main__":  # the spawned worker imports this file as well
+    with _client(1, None, 1) as client:
+        client.submit(hold, sys.argv[1], pure=False).result()
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="prctl(PR_SET_PDEATHSIG)")
+def test_a_worker_in_a_call_holding_the_gil_dies_with_its_killed_parent(tmp_path):
+    """A kill -9 of the process that runs a local cluster ends a worker busy in a C call that
+    holds the GIL (as IDAS with KLU does through a whole integrator call), at once. Dask's own
+    watch of the parent is a Python thread: before jbopt.worker_plugin such a worker computed on
+    until its call returned (the big power here: about 100 s; a heavy KLU case: 18 min)."""
+    script, pid_file = tmp_path / "hold.py", tmp_path / "worker.pid"
+    script.write_text(_GIL_HOLDER, encoding="utf-8")
+    proc = subprocess.Popen([sys.executable, str(script), str(pid_file)], env=ENV,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        t0 = time.monotonic()
+        while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() - t0 < 120:
+            assert proc.poll() is None, "the cluster did not start"
+            time.sleep(0.05)
+        worker = psutil.Process(int(pid_file.read_text()))
+        time.sleep(1.0)  # inside the power by now
+        assert worker.is_running() and worker.status() != psutil.STATUS_ZOMBIE
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        gone, alive = psutil.wait_procs([worker], timeout=10)
+    finally:
+        proc.kill()
+    for p in alive:
+        p.kill()
+    assert not alive, "the worker outlived its killed parent"
+
+
 def test_sigterm_ends_the_study_like_ctrl_c_and_stops_its_workers(tmp_path):
     """`kill PID` (a batch system's time limit): exit 143 in one line, the Dask workers stopped
     with the command and every finished row kept. Before, Python's default ended the command at
