@@ -384,11 +384,20 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None, method="a
 
     if method not in ("auto", "coupled"):
         raise ValueError(f"method = {method!r}: must be 'auto' or 'coupled'")
+    coarse, coarse_tried = None, False
     if model.compliance is None and method == "auto":
         try:
             return _nested_steady(model, omega, (lx, ly), wear, guess, film_guess, dt0)
         except (NewtonError, EquilibriumError):
             pass  # the coupled continuation below, with its fallbacks
+        if guess is None:  # grid sequencing before the dear coupled attempts (below)
+            coarse, coarse_tried = _coarse_position(model, omega, (lx, ly)), True
+            if coarse is not None:
+                try:
+                    return _nested_steady(model, omega, (lx, ly), wear, film_guess(*coarse),
+                                          film_guess, dt0)
+                except (NewtonError, EquilibriumError):
+                    pass
 
     def attempt(frac, u0):
         pv = model.parameters(load=(frac * lx, frac * ly), wear_depth=wear)
@@ -443,10 +452,11 @@ def solve_steady(model, omega, load=None, wear_depth=None, guess=None, method="a
         return sol.u, sol.iterations
     except NewtonError:
         pass
-    coarse = _coarse_position(model, omega, (lx, ly))
+    if not coarse_tried:
+        coarse = _coarse_position(model, omega, (lx, ly))
     if coarse is not None:  # grid sequencing: from the shaft's position on a coarse grid
         start = film_guess(*coarse)
-        if method == "auto":  # rigid (_coarse_position): the nested solve first, as above
+        if method == "auto" and not coarse_tried:  # rigid: the nested solve first, as above
             try:
                 return _nested_steady(model, omega, (lx, ly), wear, start, film_guess, dt0)
             except (NewtonError, EquilibriumError):

@@ -120,7 +120,8 @@ def test_the_coarse_grids_position_is_a_start_near_the_fine_grids_answer():
     assert st._coarse_position(BearingModel(CASES["testrig"](), (96, 4)), OMEGA, load) is None
 
 
-@pytest.mark.slow  # about 160 s CPU: every other start fails slowly on 6560 cells first
+# about 8 s CPU (20 s wall on a loaded machine) since grid sequencing comes right after the
+# first failed start; 159 s when it came after the coupled attempts
 def test_light_load_thin_oil_high_speed_on_its_automatic_grid():
     """The robustness study's 76.8 N, 1 mPa*s rig at 8700 rpm on its automatic 656x10: no
     equilibrium from the short-bearing guess (ε 0.412, ψ 60.1°); from 96x10's position
