@@ -358,8 +358,11 @@ class StudyPlan:
                 f"{case.index + 1} ({case.describe()})]")
 
     def __str__(self) -> str:
+        own = self.problem_doc.get("grid")
         if self.grid == "auto":
             g = "each case's automatic grid"
+        elif self.grid is None and (not isinstance(own, dict) or own.get("auto") is True):
+            g = "each case's automatic grid (the problem's grid)"  # no [grid], or auto = true
         else:
             g = f"{self.grid[0]}x{self.grid[1]} grid" if self.grid else "the problem's grid"
         n = len(self.cases)

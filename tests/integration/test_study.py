@@ -34,6 +34,7 @@ from jbopt.studies import (
 
 ROOT = Path(__file__).resolve().parents[2]
 TESTRIG = ROOT / "problems" / "testrig.toml"
+PROBLEMS = ROOT / "problems"
 GRID = (12, 4)
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 
@@ -126,10 +127,19 @@ def test_a_coarse_grid_is_said_once_before_any_case(tmp_path, monkeypatch, capsy
 def test_fingerprint_and_description_name_the_grid(tmp_path):
     """A results directory records the grid it was run on: NCxNA as [NC, NA], the automatic
     grid as "auto" (it held the word's letters); the plan's one-line description says "each
-    case's automatic grid" (it said "axu grid")."""
+    case's automatic grid" (it said "axu grid"), also when the problem itself is on its automatic
+    grid (it said "the problem's grid")."""
     path = _study(tmp_path, '[vary]\n"shaft.load" = ["1 kN"]\n')
     assert StudyPlan.from_file(path, grid="auto").fingerprint["grid"] == "auto"
     assert "on each case's automatic grid" in str(StudyPlan.from_file(path, grid="auto"))
+    heavy = tmp_path / "heavy.toml"  # a problem on its automatic grid: the study says so
+    heavy.write_text(f'problem = "{(PROBLEMS / "heavy_thin_oil.toml").as_posix()}"\n'
+                     '[vary]\n"shaft.load" = ["4 kN", "8 kN"]\n', encoding="utf-8")
+    assert "on each case's automatic grid (the problem's grid)" in str(StudyPlan.from_file(heavy))
+    own = tmp_path / "own.toml"  # the rig's own [grid] (48x4 graded)
+    own.write_text(f'problem = "{TESTRIG.as_posix()}"\n[vary]\n"shaft.load" = ["1 kN"]\n',
+                   encoding="utf-8")
+    assert "on the problem's grid," in str(StudyPlan.from_file(own))
     assert "on 24x6 grid" in str(StudyPlan.from_file(path, grid=(24, 6)))
     assert StudyPlan.from_file(path, grid=(24, 6)).fingerprint["grid"] == [24, 6]
 
