@@ -439,11 +439,10 @@ def test_heavy_bearing_auto_grid_within_target_of_its_refinements():
     """problems/heavy_thin_oil.toml, 157 rad/s² start-up, upwind scheme: start-up wear and
     lift-off change by less than MAX_CHANGE_UPWIND when its rings or rows are doubled. Measured
     on the former 124x12 (−0.66 / −0.40 % and +0.68 / +0.57 %, about 4 min CPU). This version
-    gives it 252x25; at 126 rings its 25 rows are 0.40 / 0.27 % below the y-converged values
-    of a 18 / 36 / 72-row ladder (docs/convergence.md), a doubling to 50 rows should change
-    them by about 0.27 / 0.2 %; its rings doubled on 18 rows (252x18 -> 504x18) changed them by
-    −0.07 / −0.07 %. Not yet run through this test on 252x25 (expect about 2 h CPU: 504x25 and
-    252x50)."""
+    gives it 252x25; measured on it on 2026-12-25 (the same three start-ups with
+    linear_solver = "klu"): θ×2 (504x25) −0.081 / −0.063 %, y×2 (252x50) +0.235 / +0.187 %;
+    217, 832 and 747 s CPU. (Predicted from the 126-ring row ladder and 252x18 -> 504x18:
+    about +0.27 / +0.2 % and −0.07 / −0.07 %; docs/convergence.md.)"""
     changes = _refinement_changes(_bundled("heavy_thin_oil.toml"), 157.0)
     for name, d in changes.items():
         assert np.all(np.abs(d) < MAX_CHANGE_UPWIND), (name, d)
