@@ -181,6 +181,12 @@ def _coarse_position(model, omega, load):
 # residual scaled by its Jacobian's row maxima (as the coupled Newton); the film a decade tighter,
 # so that its error does not limit the force balance
 FORCE_TOL, FILM_TOL = 1e-9, 1e-10
+# where no step lowers the force balance any more, a balance within FORCE_FLOOR of the load is
+# accepted: the discrete film's force is not smooth below that (cells switch between full and
+# cavitated as the journal moves). Measured: |G| = 1.2e-8 and 4.6e-8 at the answer (from two
+# starts) on a graded 656x10 at 10 000 rpm, where the coupled fallbacks then spent minutes and
+# failed; uniform 96-328 rings and graded 164-492 converge to 1e-9 there
+FORCE_FLOOR = 1e-6
 FILM_ORDERING = "MMD_AT_PLUS_A"  # LU ordering of the film Jacobian (jbopt.newton.factorise)
 
 
@@ -309,6 +315,10 @@ def _nested_rigid(model, omega, pv, u0, dt0):
             except NewtonError:
                 pass
             lam *= 0.5
+            if lam < 1e-4 and g0 < FORCE_FLOOR:  # at the film's own noise: the answer
+                if film_tol > FILM_TOL:
+                    s = film.solve(s, q, dt_warm)
+                return _with_ring_sums(model, s, q, pv, omega), COUNTERS.calls["step"] - steps0
             if lam < 1e-4:
                 raise NewtonError(f"nested steady solve: no descent in the force balance "
                                   f"(|G| = {g0:.3g} W) at q = {q}", L.pack_equilibrium(

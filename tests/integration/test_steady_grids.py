@@ -120,12 +120,14 @@ def test_the_coarse_grids_position_is_a_start_near_the_fine_grids_answer():
     assert st._coarse_position(BearingModel(CASES["testrig"](), (96, 4)), OMEGA, load) is None
 
 
-# about 8 s CPU (20 s wall on a loaded machine) since grid sequencing comes right after the
-# first failed start; 159 s when it came after the coupled attempts
+# about 9 s CPU for both speeds (plus the model); each took minutes and failed, or 182 s, before
+# the force floor (docs/speed.md)
 def test_light_load_thin_oil_high_speed_on_its_automatic_grid():
-    """The robustness study's 76.8 N, 1 mPa*s rig at 8700 rpm on its automatic 656x10: no
-    equilibrium from the short-bearing guess (ε 0.412, ψ 60.1°); from 96x10's position
-    (ε 0.431, ψ 56.3°) 61 iterations to ε 0.4326, ψ 56.99° (measured 2026-12-25)."""
+    """The robustness study's 76.8 N, 1 mPa*s rig on its automatic 656x10 at 8700 and 10 000
+    rpm: the nested solve reaches the answer from the short-bearing guess, where the force
+    balance stops at 1e-8 of the load (the discrete film's noise) instead of 1e-9, and accepts
+    it (steady.FORCE_FLOOR). Measured 2026-12-25: ε 0.4326, ψ 56.99° and ε 0.4019, ψ 58.41°;
+    uniform 328x10 gives ε 0.4016 at 10 000 rpm."""
     import jbopt
     from jbopt.problem_io import problem_from_dict, problem_to_dict
     from jbopt.studies import apply_override
@@ -136,6 +138,10 @@ def test_light_load_thin_oil_high_speed_on_its_automatic_grid():
         apply_override(doc, key, value)
     doc.pop("grid")
     problem = problem_from_dict(doc, "robustness case")
-    s = jbopt.steady_state(problem, "8700 rpm", grid="auto")
+    model = BearingModel(problem)  # its automatic grid (no [grid])
+    s = jbopt.steady_state(problem, "8700 rpm", model=model)
     assert s.eccentricity_ratio == pytest.approx(0.4326, abs=5e-4)
     assert s.attitude_angle_deg == pytest.approx(56.99, abs=0.05)
+    top = jbopt.steady_state(problem, "10000 rpm", model=model)
+    assert top.eccentricity_ratio == pytest.approx(0.4019, abs=5e-4)
+    assert top.attitude_angle_deg == pytest.approx(58.41, abs=0.05)
