@@ -38,7 +38,10 @@ _STATS = {"nsteps": "number_of_steps", "nfevals": "number_of_residual_evaluation
 def _options(max_num_steps: int, max_order: int) -> dict:
     """IDAKLU's options: IDAS's defaults, KLU, no initial-condition solve (z0 is consistent, as
     for CasADi's IDAS with calc_ic off), the algebraic unknowns out of the error test (CasADi's
-    ``suppress_algebraic``) and SUNDIALS' own error prints off (a failure is an exception)."""
+    ``suppress_algebraic``) and SUNDIALS' own error prints off (a failure is an exception).
+    One exception, IDAKLU's own default: up to 100 corrector convergence failures a step
+    (IDAS's maxncf is 10, and CasADi's IDAS cannot raise it). It is why this integrator gets
+    through the robustness case where CasADi's fails (docs/study.md: with 10 it fails too)."""
     return {
         "print_stats": False, "compile": False, "jacobian": "sparse", "preconditioner": "BBDP",
         "precon_half_bandwidth": 5, "precon_half_bandwidth_keep": 5, "num_threads": 1,
