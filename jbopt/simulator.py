@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from jbopt import interrupt
 from jbopt.autogrid import grid_call
 from jbopt.profile import driven_chunks
 
@@ -80,6 +81,8 @@ def clustered_taus(n_out: int) -> tuple:
     return tuple(float(t) for t in (np.arange(1, n_out + 1) / n_out) ** 2)
 
 
+# a failed IDAS call is retried once as this many fresh calls (Simulator._split_retry)
+RETRY_SPLIT = 16
 _MODEL_PROBLEM = object()  # Simulator.integrate: "the drive power limit of the model's problem"
 
 
@@ -271,29 +274,59 @@ class Simulator:
                                   torque_driven=piece.torque_driven, t_start=t, wear_depth=wear)
                 cpu0 = time.process_time()
                 try:
-                    F, (xf, zf, qf) = self.step(x, z, pv, taus)
+                    calls = [(piece, pv, self.step(x, z, pv, taus))]
                 except RuntimeError as err:
-                    tr.failure = (t, piece, err)
-                    return tr
+                    calls, failed = self._split_retry(x, z, piece, taus, t, wear, err)
+                    if failed is not None:
+                        seg_stats["cpu_time"] += time.process_time() - cpu0
+                        tr.failure = failed
+                        return tr
                 seg_stats["cpu_time"] += time.process_time() - cpu0
-                _count_call(tr.stats, seg_stats, stats=F.stats())
-                for i, tau in enumerate(taus):
-                    tr.t.append(t + piece.duration * tau)
-                    tr.x.append(xf[:, i])
-                    tr.z.append(zf[:, i])
-                    tr.q.append(qacc + qf[:, i])
-                    tr.p.append(pv)
-                    tr.phase.append(seg.phase)
-                    tr.tau.append(tau)
-                x, z = xf[:, -1], zf[:, -1]
-                qacc = qacc + qf[:, -1]
-                t += piece.duration
+                for part, pv, (F, (xf, zf, qf)) in calls:
+                    _count_call(tr.stats, seg_stats, stats=F.stats())
+                    for i, tau in enumerate(taus):
+                        tr.t.append(t + part.duration * tau)
+                        tr.x.append(xf[:, i])
+                        tr.z.append(zf[:, i])
+                        tr.q.append(qacc + qf[:, i])
+                        tr.p.append(pv)
+                        tr.phase.append(seg.phase)
+                        tr.tau.append(tau)
+                    x, z = xf[:, -1], zf[:, -1]
+                    qacc = qacc + qf[:, -1]
+                    t += part.duration
                 seg_stats["t_end"] = t
                 if on_piece is not None:
                     on_piece(t, x)
                 if keep_going is not None and not keep_going():
                     return tr
         return tr
+
+    def _split_retry(self, x, z, piece, taus, t, wear, err):
+        """After a failed IDAS call on ``piece``: the same piece again as RETRY_SPLIT fresh calls
+        in a row, each restarting IDAS at first order with a small step. Returns ([(part, pv,
+        step result)], None), or ([], (t, part, error)) of the call that failed (the first
+        one's if Ctrl-C aborted it: no retry then).
+
+        Why: IDAS gives up a step after 10 corrector convergence failures, and CasADi's IDAS
+        cannot raise that limit. Measured on the robustness study's 76.8 N, 1 mPa·s rig on
+        656x10 (docs/study.md): its ramp-down fails at 8700 rpm in one call, as 4 calls, and
+        passes as 16 (410 steps, about the KLU integrator's 430, which allows 100 failures)."""
+        if interrupt.requested():
+            return [], (t, piece, err)
+        m, calls = self.model, []
+        for i in range(RETRY_SPLIT):
+            part = piece.chunk(i / RETRY_SPLIT, (i + 1) / RETRY_SPLIT)
+            pv = m.parameters(duration=part.duration, accel_start=part.accel_start,
+                              accel_end=part.accel_end, drive_torque=part.drive_torque,
+                              torque_driven=part.torque_driven, t_start=t, wear_depth=wear)
+            try:
+                calls.append((part, pv, result := self.step(x, z, pv, taus)))
+            except RuntimeError as failure:
+                return [], (t, part, failure)
+            _, (xf, zf, _) = result
+            x, z, t = xf[:, -1], zf[:, -1], t + part.duration
+        return calls, None
 
     def __str__(self) -> str:
         return (f"Simulator of {self.model.problem.name!r} on {self.model.grid}: "
