@@ -83,6 +83,7 @@ def clustered_taus(n_out: int) -> tuple:
 
 # a failed IDAS call is retried once as this many fresh calls (Simulator._split_retry)
 RETRY_SPLIT = 16
+RETRIED = ("IDA_CONV_FAIL", "IDA_ERR_FAIL")  # the failures of a step that a fresh start can pass
 _MODEL_PROBLEM = object()  # Simulator.integrate: "the drive power limit of the model's problem"
 
 
@@ -306,13 +307,14 @@ class Simulator:
         """After a failed IDAS call on ``piece``: the same piece again as RETRY_SPLIT fresh calls
         in a row, each restarting IDAS at first order with a small step. Returns ([(part, pv,
         step result)], None), or ([], (t, part, error)) of the call that failed (the first
-        one's if Ctrl-C aborted it: no retry then).
+        one's if Ctrl-C aborted it or it failed otherwise than in RETRIED: no retry then; a
+        call that ran out of steps, IDA_TOO_MUCH_WORK, would only run out again, slower).
 
         Why: IDAS gives up a step after 10 corrector convergence failures, and CasADi's IDAS
         cannot raise that limit. Measured on the robustness study's 76.8 N, 1 mPa·s rig on
         656x10 (docs/study.md): its ramp-down fails at 8700 rpm in one call, as 4 calls, and
         passes as 16 (410 steps, about the KLU integrator's 430, which allows 100 failures)."""
-        if interrupt.requested():
+        if interrupt.requested() or not any(code in str(err) for code in RETRIED):
             return [], (t, piece, err)
         m, calls = self.model, []
         for i in range(RETRY_SPLIT):

@@ -34,8 +34,8 @@ def reference(rig):
     return jbopt.simulate_cycle(rig)
 
 
-def _fail_calls(monkeypatch, *numbers, then=None):
-    """Make the given IDAS calls (counted from 1) raise as a convergence failure would."""
+def _fail_calls(monkeypatch, *numbers, then=None, code="IDA_CONV_FAIL"):
+    """Make the given IDAS calls (counted from 1) raise as an IDAS failure ``code`` would."""
     count, real = {"n": 0}, REAL_STEP
 
     def step(self, x, z, pv, taus):
@@ -43,7 +43,7 @@ def _fail_calls(monkeypatch, *numbers, then=None):
         if count["n"] in numbers:
             if then is not None:
                 then()
-            raise RuntimeError('IDASolve returned "IDA_CONV_FAIL" (injected)')
+            raise RuntimeError(f'IDASolve returned "{code}" (injected)')
         return real(self, x, z, pv, taus)
 
     monkeypatch.setattr(Simulator, "step", step)
@@ -62,6 +62,13 @@ def test_a_failed_call_is_retried_as_fresh_shorter_calls(rig, reference, monkeyp
     assert np.all(np.diff(result.t) >= 0) and result.t[-1] == pytest.approx(reference.t[-1])
     for key in ("wear_volume_start_up", "lift_off_speed", "friction_energy"):
         assert result.summary[key] == pytest.approx(reference.summary[key], rel=1e-4), key
+
+
+def test_a_call_that_ran_out_of_steps_is_not_retried(rig, monkeypatch):
+    count = _fail_calls(monkeypatch, FAIL_AT, code="IDA_TOO_MUCH_WORK")
+    with pytest.raises(CycleError, match="IDA_TOO_MUCH_WORK"):
+        jbopt.simulate_cycle(rig)
+    assert count["n"] == FAIL_AT
 
 
 def test_a_ctrl_c_is_not_retried(rig, monkeypatch):
