@@ -270,9 +270,7 @@ class Simulator:
             for piece, taus in ((c, taus) for a, b, taus in pieces(seg) for c in driven_chunks(
                     seg, a, b, lambda: x[m.layout.speed] * m.speed_ref,
                     m.problem.shaft.polar_inertia, drive_power_limit)):
-                pv = m.parameters(duration=piece.duration, accel_start=piece.accel_start,
-                                  accel_end=piece.accel_end, drive_torque=piece.drive_torque,
-                                  torque_driven=piece.torque_driven, t_start=t, wear_depth=wear)
+                pv = self._piece_parameters(piece, t, wear)
                 cpu0 = time.process_time()
                 try:
                     calls = [(piece, pv, self.step(x, z, pv, taus))]
@@ -303,6 +301,13 @@ class Simulator:
                     return tr
         return tr
 
+    def _piece_parameters(self, piece, t, wear):
+        """The parameter vector of one IDAS call: ``piece`` (a Segment) from time t [s]."""
+        return self.model.parameters(
+            duration=piece.duration, accel_start=piece.accel_start, accel_end=piece.accel_end,
+            drive_torque=piece.drive_torque, torque_driven=piece.torque_driven, t_start=t,
+            wear_depth=wear)
+
     def _split_retry(self, x, z, piece, taus, t, wear, err):
         """After a failed IDAS call on ``piece``: the same piece again as RETRY_SPLIT fresh calls
         in a row, each restarting IDAS at first order with a small step. Returns ([(part, pv,
@@ -316,12 +321,10 @@ class Simulator:
         passes as 16 (410 steps, about the KLU integrator's 430, which allows 100 failures)."""
         if interrupt.requested() or not any(code in str(err) for code in RETRIED):
             return [], (t, piece, err)
-        m, calls = self.model, []
+        calls = []
         for i in range(RETRY_SPLIT):
             part = piece.chunk(i / RETRY_SPLIT, (i + 1) / RETRY_SPLIT)
-            pv = m.parameters(duration=part.duration, accel_start=part.accel_start,
-                              accel_end=part.accel_end, drive_torque=part.drive_torque,
-                              torque_driven=part.torque_driven, t_start=t, wear_depth=wear)
+            pv = self._piece_parameters(part, t, wear)
             try:
                 calls.append((part, pv, result := self.step(x, z, pv, taus)))
             except RuntimeError as failure:
