@@ -150,11 +150,11 @@ def _ocvirk_guess(model, omega, load):
     return eps, psi
 
 
-#: grid sequencing (solve_steady's last start before the load homotopy): a grid of more rings
+#: grid sequencing (solve_steady's next start after a failed first one): a grid of more rings
 #: than this gets the shaft position solved on this many uniform rings (its rows kept) as its
-#: start. On a fine grid the basin can be narrower than the short-bearing guess is close:
-#: measured, the rig at 76.8 N on 1 mPa*s at 8700 rpm on its automatic 656x10 failed from the
-#: guess ε = 0.412, ψ = 60.1° (solution 0.433, 57.0°) and converges from 96x10's 0.431, 56.3°
+#: start. Added for the rig at 76.8 N on 1 mPa*s at 8700 rpm on its automatic 656x10, whose
+#: first nested solve had in fact reached the answer and stopped at the force floor (see
+#: FORCE_FLOOR, which now accepts it); no measured case needs it since, kept as a fallback
 COARSE_RINGS = 96
 
 
